@@ -20,6 +20,8 @@ __all__ = ["main", "build_parser"]
 
 #: ExperimentConfig fields whose option is not ``--<field-name>``.
 _RENAMED = {"n_trials": "--trials", "n_iterations": "--iterations"}
+#: Further options of a field: an RL strategy's budget is its number of movements.
+_ALIASES = {"n_iterations": ("--budget",)}
 #: Fields a study override may not set (they name the experiments of the study).
 _NOT_FOR_STUDIES = ("label", "body", "hand", "part", "resolution", "strategy", "projection")
 
@@ -81,8 +83,9 @@ def _option_kwargs(field: dataclasses.Field) -> dict[str, Any]:
     elif field.name == "strategy":
         from selftouch.exploration import strategy_names
         from selftouch.exploration.modular_configs import modular_strategy_names
+        from selftouch.rl.methods import method_names
 
-        names = [*strategy_names(), *modular_strategy_names()]
+        names = [*strategy_names(), *modular_strategy_names(), *method_names()]
         kwargs.update(choices=names, metavar="STRATEGY")
         kwargs["help"] += "; one of: " + ", ".join(names)
     else:
@@ -142,7 +145,8 @@ def _add_experiment_options(parser: argparse.ArgumentParser, *, study: bool) -> 
         for name in names:
             if study and name in _NOT_FOR_STUDIES:
                 continue
-            group.add_argument(options[name], dest=name, **_option_kwargs(fields[name]))
+            flags = [options[name], *_ALIASES.get(name, ())]
+            group.add_argument(*flags, dest=name, **_option_kwargs(fields[name]))
 
 
 def _add_execution_options(parser: argparse.ArgumentParser) -> None:
@@ -349,8 +353,10 @@ def _cmd_study(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int
 
     try:
         source = Path(args.study)
+        changes = _overrides(args, study=True)
         if args.study in presets.study_preset_names():
-            study = presets.study_preset(args.study)
+            study = presets.study_preset(args.study, **changes)
+            changes = {}
         elif source.suffix.lower() in (".toml", ".yaml", ".yml", ".json") or source.exists():
             try:
                 study = cfg.load_study(source)
@@ -358,7 +364,6 @@ def _cmd_study(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int
                 parser.error(f"argument STUDY: {error}")
         else:
             study = presets.study_preset(args.study)  # raises with the list of presets
-        changes = _overrides(args, study=True)
         if changes:
             study = study.replace_all(**changes)
     except ParameterError as error:

@@ -94,6 +94,7 @@ def execute(args: argparse.Namespace, parser: argparse.ArgumentParser, study: An
     from selftouch.experiments.results import ResultsError
     from selftouch.experiments.runner import run_study
     from selftouch.experiments.storage import default_results_dir
+    from selftouch.rl import RLMissingError
     from selftouch.validation import ParameterError
 
     for option, check in (
@@ -135,7 +136,7 @@ def execute(args: argparse.Namespace, parser: argparse.ArgumentParser, study: An
         finally:
             if scheduler is not None:
                 scheduler.close()
-    except (ResultsError, DaskMissingError, ParameterError) as error:
+    except (ResultsError, DaskMissingError, RLMissingError, ParameterError) as error:
         parser.exit(2, f"{parser.prog}: error: {error}\n")
     except SchedulerError as error:
         code = 2 if scheduler is None else 1

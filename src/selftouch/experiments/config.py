@@ -101,12 +101,12 @@ class _StrategyName(Constraint):
     """A strategy registered in :mod:`selftouch.exploration` (looked up when checked)."""
 
     def check(self, value: Any) -> bool:
-        """Whether ``value`` names a registered strategy (single-part or modular)."""
-        return isinstance(value, str) and value in _strategy_names() + _modular_names()
+        """Whether ``value`` names a registered strategy (single-part, modular or deep RL)."""
+        return isinstance(value, str) and value in _all_strategy_names()
 
     def describe(self) -> str:
         """E.g. "one of ['rmb', 'rgb', ...]"."""
-        return f"one of {list(_strategy_names() + _modular_names())}"
+        return f"one of {list(_all_strategy_names())}"
 
 
 @dataclass(frozen=True)
@@ -134,6 +134,17 @@ def _modular_names() -> tuple[str, ...]:
     from selftouch.exploration.modular_configs import modular_strategy_names
 
     return tuple(modular_strategy_names())
+
+
+def _rl_names() -> tuple[str, ...]:
+    """The deep-RL presets (``selftouch.rl``), usable as strategies of single-part experiments."""
+    from selftouch.rl.methods import method_names
+
+    return tuple(method_names())
+
+
+def _all_strategy_names() -> tuple[str, ...]:
+    return _strategy_names() + _modular_names() + _rl_names()
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -220,7 +231,9 @@ class ExperimentConfig:
     )
     """Goal-space padding on each side, as a fraction of the taxel box extent (1.0: scripts)."""
     strategy: str = param("dgb-32x32", constraint=_StrategyName(), doc="Registered strategy name.")
-    """Registered exploration strategy name (see ``selftouch.exploration.strategy_names()``)."""
+    """Registered exploration strategy name (see ``selftouch.exploration.strategy_names()``), or a
+    deep-RL preset (``selftouch.rl.method_names()``: ``sac-her``, ``ppo``, ...; needs
+    ``selftouch[rl]``), trained for ``n_iterations`` movements and evaluated the same way."""
     inverse_sigma: float | None = param(
         None,
         constraint=Interval(float, 0.0, None, allow_none=True),
@@ -296,9 +309,12 @@ class ExperimentConfig:
     n_trials: int = param(10, constraint=Interval(int, 1, MAX_TRIALS), doc="Number of trials.")
     """Number of independent trials."""
     n_iterations: int = param(
-        1000, constraint=Interval(int, 1, MAX_ITERATIONS), doc="Iterations per trial."
+        1000,
+        constraint=Interval(int, 1, MAX_ITERATIONS),
+        doc="Iterations per trial (RL strategies: movements, --budget).",
     )
-    """Exploration iterations per trial (bootstrap included); a trial keeps about
+    """Exploration iterations per trial (bootstrap included; for an RL strategy, its training
+    budget in movements on the body); a trial keeps about
     :data:`BYTES_PER_ITERATION` bytes per iteration in memory."""
     eval_every: int = param(
         100, constraint=Interval(int, 1, MAX_ITERATIONS), doc="Evaluate every this many iterations."
@@ -354,11 +370,14 @@ class ExperimentConfig:
                 object.__setattr__(self, f.name, float(value))
         modular = self.strategy in _modular_names()
         if (self.part == WHOLE_BODY) != modular:
-            allowed = list(_modular_names() if self.part == WHOLE_BODY else _strategy_names())
+            single = _strategy_names() + _rl_names()
+            allowed = list(_modular_names() if self.part == WHOLE_BODY else single)
             raise ParameterError(
                 f"The 'strategy' parameter of ExperimentConfig must be one of {allowed} for part "
                 f"{self.part!r}. Got {self.strategy!r} instead."
             )
+        if self.rl:
+            self._check_rl()
         if self.part == WHOLE_BODY and self.overrides:
             name = next(iter(self.overrides))
             raise ParameterError(
@@ -394,6 +413,32 @@ class ExperimentConfig:
         from selftouch.experiments.variants import resolve_strategy
 
         resolve_strategy(self)  # raises if an override does not apply to the strategy
+
+    def _check_rl(self) -> None:
+        """An RL strategy: the Nao, one part, no goal-babbling overrides, no goal grid."""
+        if self.body != "nao":
+            raise ParameterError(
+                f"The 'body' parameter of ExperimentConfig must be 'nao' for the RL strategy "
+                f"{self.strategy!r} (the Gymnasium env is the Nao's). Got {self.body!r} instead."
+            )
+        if self.overrides:
+            name = next(iter(self.overrides))
+            raise ParameterError(
+                f"The {name!r} parameter of ExperimentConfig must be None for the RL strategy "
+                f"{self.strategy!r} (its preset fixes its parameters). Got "
+                f"{getattr(self, name)!r} instead."
+            )
+        if self.grid_size != 0:
+            raise ParameterError(
+                f"The 'grid_size' parameter of ExperimentConfig must be 0 for the RL strategy "
+                f"{self.strategy!r} (the goal grid is evaluated for goal babbling only). Got "
+                f"{self.grid_size!r} instead."
+            )
+
+    @property
+    def rl(self) -> bool:
+        """Whether the strategy is a deep-RL preset (``selftouch.rl``: trained, not explored)."""
+        return self.strategy in _rl_names()
 
     @property
     def overrides(self) -> dict[str, Any]:

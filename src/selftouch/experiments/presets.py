@@ -14,6 +14,9 @@ Study presets:
 - ``whole-body``: both hands discover every part, AMB vs random vs fixed module choice.
 - ``collisions``: the paper's strategies with the original's collision rule (only the hands collide)
   vs every arm link colliding, torso and head low-res.
+- ``rl``: deep RL (SAC + HER, PPO; ``selftouch[rl]``) against goal babbling (DGB 32x32, RGB) at
+  the same movement budget (``--budget``, default :data:`RL_BUDGET`), torso and head low-res, 5
+  trials each, evaluated the same way.
 """
 
 from __future__ import annotations
@@ -37,6 +40,8 @@ __all__ = [
     "MOTOR_NOISE_LEVELS",
     "NOISE_LEVELS",
     "WHOLE_BODY_STRATEGIES",
+    "RL_STRATEGIES",
+    "RL_BUDGET",
 ]
 
 
@@ -94,6 +99,11 @@ _LOW_RES_TASKS = [("right", part, "low") for part in ("torso", "head")]
 #: The modular strategies the ``whole-body`` study compares.
 WHOLE_BODY_STRATEGIES: tuple[str, ...] = ("amb-dgb", "random-dgb", "fixed-dgb")
 
+
+#: The ``rl`` study: the deep-RL presets, then the goal-babbling strategies they are measured against.
+RL_STRATEGIES: tuple[str, ...] = ("sac-her", "ppo", "dgb-32x32", "rgb")
+#: Default movement budget per trial of the ``rl`` study (``--budget`` sets another).
+RL_BUDGET = 3000
 
 #: Strategies the paper ran with direct optimization: on low-res skin only.
 _DO_STRATEGIES = ("rgb-do", "dgb-do")
@@ -167,7 +177,20 @@ _STUDIES: dict[str, tuple[str, list[dict[str, Any]]]] = {
         "torso and head low-res.",
         _grid(_LOW_RES_TASKS, variants=({"collisions": "hand"}, {"collisions": "all"})),
     ),
+    "rl": (
+        f"Beyond the paper: deep RL (SAC + HER, PPO; needs selftouch[rl]) against goal babbling "
+        f"(DGB 32x32, RGB) at equal movements on the body, torso and head low-res, 5 trials of "
+        f"{RL_BUDGET} movements (--budget N), evaluated every fifth of the budget.",
+        [
+            {**e, "n_trials": 5, "n_iterations": RL_BUDGET, "eval_every": RL_BUDGET // 5}
+            for e in _grid(_LOW_RES_TASKS, RL_STRATEGIES)
+        ],
+    ),
 }
+
+
+#: Studies evaluated every 1/k of their budget: a new ``n_iterations`` moves ``eval_every`` with it.
+_EVAL_FRACTIONS = {"rl": 5}
 
 
 def study_preset_names() -> dict[str, str]:
@@ -183,5 +206,8 @@ def study_preset(name: str, **changes: Any) -> StudyConfig:
             f"Available: {list(_STUDIES)}."
         )
     _, entries = _STUDIES[name]
+    fraction = _EVAL_FRACTIONS.get(name)
+    if fraction and "n_iterations" in changes and "eval_every" not in changes:
+        changes = {**changes, "eval_every": max(1, int(changes["n_iterations"]) // fraction)}
     experiments = tuple(ExperimentConfig(**{**entry, **changes}) for entry in entries)
     return StudyConfig(name=name, experiments=experiments)

@@ -138,6 +138,11 @@ def run_study(
     """
     from selftouch.experiments.parallel import connect, iter_trials
 
+    rl = sorted({e.strategy for e in study.experiments if e.rl})
+    if rl:  # before anything is written
+        from selftouch.rl import require_stable_baselines3
+
+        require_stable_baselines3(f"The RL strategies {rl} of study {study.name!r}")
     if isinstance(scheduler, str):
         scheduler = connect(scheduler)
     out = Path(default_results_dir(study) if out is None else out)
@@ -179,7 +184,10 @@ def run_study(
 
 
 def _expected_cost(config: ExperimentConfig) -> float:
-    """A rough relative cost of one trial: iterations, times the movements per DO iteration."""
+    """A rough relative cost of one trial: iterations, times the movements per DO iteration (an
+    RL step also makes a gradient update: about 4 movements' time)."""
+    if config.rl:
+        return 4.0 * config.n_iterations
     do = getattr(config.strategy_config, "direct_optimization", None)
     if do is None:
         return float(config.n_iterations)

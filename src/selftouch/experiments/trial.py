@@ -36,6 +36,7 @@ __all__ = [
     "whole_body_totals",
     "CountingEnvironment",
     "trial_facts",
+    "tests_frame",
 ]
 
 ProgressFn = Callable[[int], None]
@@ -173,6 +174,10 @@ def run_trial(
     """Run trial ``trial`` of ``config`` in memory: a pure function of (config, trial)."""
     if config.whole_body:
         return _whole_body_trial(config, trial, progress)
+    if config.rl:
+        from selftouch.experiments.rl_trial import run_rl_trial
+
+        return run_rl_trial(config, trial, progress=progress)
     from selftouch.exploration import Agent
 
     start = time.perf_counter()
@@ -224,7 +229,7 @@ def run_trial(
             )
             eval_seconds += time.perf_counter() - t0
             rows.append(checkpoint.row())
-            tests.append(_tests_frame(checkpoint.iteration, checkpoint.test, space.taxels))
+            tests.append(tests_frame(checkpoint.iteration, checkpoint.test, space.taxels))
             interval_touches = 0
             imap = agent.interest_map()
             if imap is not None:
@@ -290,7 +295,7 @@ def _database_arrays(agent: Any, env: Environment) -> tuple[np.ndarray, np.ndarr
     )
 
 
-def _tests_frame(iteration: int, test: TestOutcome, taxels: np.ndarray) -> pd.DataFrame:
+def tests_frame(iteration: int, test: TestOutcome, taxels: np.ndarray) -> pd.DataFrame:
     """The ``tests.csv`` rows of one checkpoint: target-major, then try."""
     n, repeats = test.tries_reached.shape
     reached = test.tries_reached.reshape(-1)

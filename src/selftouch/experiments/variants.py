@@ -83,6 +83,10 @@ def resolve_strategy(config: ExperimentConfig) -> Any:
         from selftouch.exploration.modular_configs import get_modular_strategy
 
         return get_modular_strategy(config.strategy)
+    if config.rl:
+        from selftouch.rl.methods import get_method
+
+        return get_method(config.strategy)
     base = get_strategy(config.strategy)
 
     def refuse(field: str, needs: str) -> ParameterError:

@@ -205,7 +205,7 @@ def run_whole_body_trial(
     config: WholeBodyConfig, trial: int, *, progress: ProgressFn | None = None
 ) -> WholeBodyResult:
     """Run trial ``trial`` of ``config`` in memory: a pure function of (config, trial)."""
-    from selftouch.experiments.trial import CountingEnvironment, _tests_frame, trial_facts
+    from selftouch.experiments.trial import CountingEnvironment, tests_frame, trial_facts
     from selftouch.exploration.modular import ModularAgent, ModuleEnvironment
     from selftouch.exploration.modular_configs import get_modular_strategy
 
@@ -277,7 +277,7 @@ def run_whole_body_trial(
                     repeats=config.eval_repeats,
                 )
                 rows.append({"module": module.name, **checkpoint.row()})
-                frame = _tests_frame(iteration, checkpoint.test, view.observation_space.taxels)
+                frame = tests_frame(iteration, checkpoint.test, view.observation_space.taxels)
                 tests.append(frame.assign(module=module.name)[list(MODULE_TESTS_COLUMNS)])
                 imap = agent.interest_model(j).interest_map()
                 if imap is not None:

@@ -246,6 +246,11 @@ class SelfTouchEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self._scene: Any = None
         self._viewer: Any = None
 
+    @property
+    def posture(self) -> np.ndarray:
+        """The commanded posture of the last movement (the home posture after ``reset``)."""
+        return self._q.copy()
+
     # ------------------------------------------------------------------ goal-env API
     def compute_reward(self, achieved_goal: Any, desired_goal: Any, info: Any) -> Any:
         """Rewards of ``(..., 5)`` achieved and desired goals (``info`` unused): as ``step`` returns."""

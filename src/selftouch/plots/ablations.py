@@ -10,6 +10,9 @@ Experiments are grouped by their config fields (``experiment.json``), never by t
   each verdict still holds there.
 - ``study collisions`` varies ``collisions``; per task and strategy the original's hand-only rule
   is compared with every link colliding (:func:`collisions_hand_vs_all`).
+- ``study rl`` trains deep-RL strategies (SAC + HER, PPO) beside goal babbling on the same
+  movement budget; per setting each goal-babbling strategy is compared with each RL one at equal
+  movements (:func:`goal_babbling_vs_rl`): the paper's conjecture that RL "would be insufficient".
 """
 
 from __future__ import annotations
@@ -29,6 +32,7 @@ __all__ = [
     "noise_dgb_vs_rgb",
     "motor_noise_lowers_exact_rate",
     "collisions_hand_vs_all",
+    "goal_babbling_vs_rl",
     "ablation_findings",
     "is_strategy_variant",
 ]
@@ -65,6 +69,18 @@ RULES: dict[str, Rule] = {
             "Per task and strategy, the experiment with collisions = 'hand' (only the hand, pen "
             "and wrist casing collide, as in the original) reaches more test taxels exactly than "
             "the one with collisions = 'all'; one-sided Welch t-test.",
+        ),
+        Rule(
+            "goal-babbling-vs-rl",
+            "At equal movements, goal babbling reaches more taxels than deep RL",
+            "rl",
+            "effect",
+            "goal babbling minus RL, test taxels reached exactly",
+            "Per setting, each goal-babbling strategy (RGB, DGB) reaches more test taxels exactly "
+            "than each deep-RL strategy (SAC + HER, PPO) trained on the same body for the same "
+            "number of movements (an RL env step is one movement), both evaluated the same way; "
+            "one-sided Welch t-test. Checked on the movements basis only: an RL step is one "
+            "movement, so both bases coincide.",
         ),
     )
 }
@@ -214,9 +230,46 @@ def collisions_hand_vs_all(results: Results, basis: str) -> list[Draft]:
     return out
 
 
+def goal_babbling_vs_rl(results: Results, setting: str) -> list[Draft]:
+    """Each goal-babbling strategy against each RL strategy of a setting, at equal movements."""
+    exps = results.experiments_of(setting)
+    rl = [e for e in exps if e.is_rl]
+    goal = [e for e in exps if e.is_goal_babbling]
+    out = []
+    for g in goal:
+        for r in rl:
+            s = samples(results, [g, r], "reached_exact", "movements")
+            if not s.comparable:
+                continue
+            t = welch_test(s[g.name], s[r.name], alternative="greater")
+            mre = samples(results, [g, r], "mre_cm", "movements", movements=s.movements)
+            evidence = (
+                f"exact {g.strategy_label} {s.mean(g.name):.1f} vs {r.strategy_label} "
+                f"{s.mean(r.name):.1f}; MRE {mre.mean(g.name):.2f} vs {mre.mean(r.name):.2f} cm"
+            )
+            out.append(
+                _draft(
+                    "goal-babbling-vs-rl",
+                    f"{g.task_label}: {g.strategy_label} vs {r.strategy_label}",
+                    setting,
+                    "movements",
+                    s,
+                    t.effect,
+                    t.p,
+                    t.effect > 0,
+                    min(s.n(g.name), s.n(r.name)),
+                    evidence,
+                    [g, r],
+                )
+            )
+    return out
+
+
 def ablation_findings(results: Results) -> list[Draft]:
     """Every ablation finding the results allow, on both bases."""
     drafts: list[Draft] = []
+    for setting in results.settings:
+        drafts.extend(goal_babbling_vs_rl(results, setting))
     for basis in BASES:
         for setting in results.settings:
             drafts.extend(noise_dgb_vs_rgb(results, setting, basis))

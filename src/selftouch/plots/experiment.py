@@ -126,9 +126,14 @@ class Experiment:
         return self.interest_kind == "random_motor"
 
     @property
+    def is_rl(self) -> bool:
+        """A deep-RL strategy (``sac-her``, ``ppo``, ...: its resolved strategy names an algorithm)."""
+        return "algorithm" in self.strategy_config
+
+    @property
     def is_goal_babbling(self) -> bool:
         """Goal babbling without direct optimization (RGB, DGB, SAGG-RIAC)."""
-        return not self.is_motor_babbling and not self.is_direct_optimization
+        return not (self.is_motor_babbling or self.is_direct_optimization or self.is_rl)
 
     @property
     def is_dgb(self) -> bool:

@@ -89,6 +89,8 @@ _FIXED = {
     "dgb-do": ("purple", "<", "--"),
     "rgb-do-scripts": ("vermillion", "v", ":"),
     "dgb-do-scripts": ("purple", "<", ":"),
+    "sac-her": ("black", "X", "-."),
+    "ppo": ("yellow", "P", "-."),
 }
 _SPARE = ["purple", "vermillion", "green", "black", "yellow", "sky", "orange", "blue"]
 _SPARE_MARKERS = ["P", "X", "*", "h", "p", "8"]

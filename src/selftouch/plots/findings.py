@@ -457,7 +457,12 @@ def sides_hardest(results: Results, setting: str, basis: str) -> list[Draft]:
 
 
 def paper_findings(results: Results) -> list[Draft]:
-    """Every paper finding on every setting that runs the paper's strategies, on both bases."""
+    """Every paper finding on every setting that runs the paper's strategies, on both bases.
+
+    Deep-RL experiments (``study rl``) are left out: the paper's findings are about its own
+    strategies; the RL comparison is :func:`selftouch.plots.ablations.goal_babbling_vs_rl`.
+    """
+    results = results.without(lambda e: e.is_rl)
     drafts: list[Draft] = []
     per_setting = (
         rmb_few_touches,

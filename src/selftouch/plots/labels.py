@@ -35,7 +35,7 @@ STAND_IN_TEST_SETS: dict[tuple[str, str], str] = {
     ): "stand-in test set (farthest-point sampling; the paper's grid is unpublished)",
 }
 
-_FAMILY_ORDER = {"rmb": 0, "rgb": 1, "dgb": 2, "sagg-riac": 3}
+_FAMILY_ORDER = {"rmb": 0, "rgb": 1, "dgb": 2, "sagg-riac": 3, "sac": 5, "ppo": 6}
 _KNOWN = {"rmb": "RMB", "rgb": "RGB", "dgb": "DGB", "sagg": "SAGG", "riac": "RIAC"}
 
 
@@ -50,6 +50,10 @@ def strategy_label(slug: str) -> str:
         tok = tokens[i].lower()
         if tok == "sagg" and i + 1 < len(tokens) and tokens[i + 1].lower() == "riac":
             out.append("SAGG-RIAC")
+            i += 2
+            continue
+        if tok == "sac" and i + 1 < len(tokens) and tokens[i + 1].lower() == "her":
+            out.append("SAC + HER")  # the deep-RL presets: "sac-her-dense" -> "SAC + HER dense"
             i += 2
             continue
         if tok == "do":

@@ -21,6 +21,7 @@ variants are computed among themselves.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -151,6 +152,10 @@ class Results:
     def n_trials(self) -> int:
         """Complete trials read (single-part and whole-body)."""
         return sum(len(e.trials) for e in [*self.experiments, *self.whole_body])
+
+    def without(self, drop: Callable[[Experiment], bool]) -> Results:
+        """A view of these results without the single-part experiments ``drop`` selects."""
+        return dataclasses.replace(self, experiments=[e for e in self.experiments if not drop(e)])
 
     def experiments_of(self, setting: str) -> list[Experiment]:
         """Experiments of one setting, in paper order of their strategies."""
