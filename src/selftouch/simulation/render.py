@@ -4,7 +4,9 @@
 pictures: a copy of its model with visible taxels, the arms drawn see-through (so the pen tip on
 the skin stays in sight), a camera framing the target part, per-taxel colours and rings of dots
 around chosen taxels (the pen tip covers the taxel it touches, so the ring marks it from outside).
-``show`` (:func:`render_outcome`) and ``replay`` (``simulation.replay``) draw with it.
+Taxel colours (:data:`TAXEL_COLOURS`): idle yellow, activated red, the touched taxel green,
+enlarged and ringed, a goal taxel blue and enlarged. ``show`` (:func:`render_outcome`), ``replay``
+(``simulation.replay``) and the Gymnasium env's ``render()`` (``selftouch.gym.scene``) draw with it.
 """
 
 from __future__ import annotations
@@ -23,11 +25,15 @@ import numpy as np
 from selftouch.simulation.body import Body, ReachOutcome
 from selftouch.simulation.model import ModelOptions, build_model, taxel_geom_name
 
-__all__ = ["Ring", "SkinView", "render_outcome", "visual_model", "camera_view"]
+__all__ = ["Ring", "SkinView", "TAXEL_COLOURS", "render_outcome", "visual_model", "camera_view"]
 
-_IDLE = np.array([0.93, 0.80, 0.25, 1.0])
-_ACTIVE = np.array([0.85, 0.10, 0.10, 1.0])
-_TOUCHED = np.array([0.10, 0.75, 0.20, 1.0])
+#: RGBA of the taxel states.
+TAXEL_COLOURS: dict[str, tuple[float, float, float, float]] = {
+    "idle": (0.93, 0.80, 0.25, 1.0),
+    "active": (0.85, 0.10, 0.10, 1.0),
+    "touched": (0.10, 0.75, 0.20, 1.0),
+    "goal": (0.15, 0.35, 0.95, 1.0),
+}
 _VIEWS = {
     "torso": {"lookat": (0.06, 0.0, 0.07), "distance": 0.45, "azimuth": 195.0, "elevation": -12.0},
     "head": {"lookat": (0.05, 0.0, 0.17), "distance": 0.38, "azimuth": 160.0, "elevation": -8.0},
@@ -87,7 +93,8 @@ class SkinView:
     Args:
         body: the simulated body (its joints, skin and geometry roles).
         part: the skin part the camera frames (``torso``, ``head``, ``r_wrist``, ``l_wrist``).
-        width: picture width in pixels (at most 1600, the model's offscreen buffer).
+        width: picture width in pixels (at most 1600, the model's offscreen buffer); ``render``
+            can ask for another size.
         height: picture height in pixels (at most 1200).
         fast: draw without shadows, without multisampling and with coarser round geoms (5-10x
             faster with software OpenGL; for video frames).
@@ -117,6 +124,8 @@ class SkinView:
         if fast:
             self.model.vis.quality.offsamples = 0
             self.model.vis.quality.numslices = 8  # round geoms: 8 facets, not 28
+        self._check_size(width, height)
+        self.width, self.height, self._fast = width, height, fast
         self.data = mujoco.MjData(self.model)
         self._qadr = np.array(
             [self.model.jnt_qposadr[self.model.joint(n).id] for n in body.joint_names], dtype=int
@@ -139,10 +148,16 @@ class SkinView:
         self.camera.distance = view["distance"]
         self.camera.azimuth = view["azimuth"]
         self.camera.elevation = view["elevation"]
-        self._renderer = mujoco.Renderer(self.model, height=height, width=width)
-        if fast:
-            self._renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
+        self._renderer: mujoco.Renderer | None = None  # made on the first render, at its size
         self.pose(self._q)
+
+    def _check_size(self, width: int, height: int) -> None:
+        global_ = self.model.vis.global_
+        if not (0 < width <= global_.offwidth and 0 < height <= global_.offheight):
+            raise ValueError(
+                f"The picture size must be within 1..{global_.offwidth} x 1..{global_.offheight} "
+                f"pixels. Got {width} x {height} instead."
+            )
 
     def _see_through_arms(self, link: float, skin: float, pen: float) -> None:
         """Draw the arms see-through: their links, the skin they carry, their pens."""
@@ -167,12 +182,14 @@ class SkinView:
         self,
         colours: dict[str, np.ndarray] | None = None,
         *,
-        default: Sequence[float] = tuple(_IDLE),
-        enlarge: dict[str, Sequence[int]] | None = None,
+        default: Sequence[float] = TAXEL_COLOURS["idle"],
+        enlarge: Mapping[str, Sequence[int]] | None = None,
+        scale: float = 1.6,
     ) -> None:
         """Colour the taxels: ``colours[part]`` is ``(n_taxels, 4)`` RGBA; others get ``default``.
 
-        ``enlarge[part]`` lists taxels drawn 1.6 times larger. Arm skin keeps its see-through alpha.
+        ``enlarge[part]`` lists taxels drawn ``scale`` times larger in the skin's plane. Arm skin
+        keeps its see-through alpha.
         """
         colours = colours or {}
         enlarge = enlarge or {}
@@ -184,24 +201,100 @@ class SkinView:
             self.model.geom_rgba[geoms, 3] = np.minimum(self._alpha[geoms], rgba[:, 3])
             self.model.geom_size[geoms] = self._taxel_size[geoms]
             for i in enlarge.get(part, ()):
-                self.model.geom_size[geoms[i], 0] *= 1.6
+                gid = geoms[i]
+                in_plane = 2 if self.model.geom_type[gid] == mujoco.mjtGeom.mjGEOM_BOX else 1
+                self.model.geom_size[gid, :in_plane] = scale * self._taxel_size[gid, :in_plane]
+
+    def highlight(
+        self,
+        *,
+        activated: Mapping[str, Sequence[int]] | None = None,
+        touched: tuple[str, int] | None = None,
+        goal: tuple[str, int] | None = None,
+        scale: float = 1.6,
+    ) -> list[Ring]:
+        """Paint taxels by state (:data:`TAXEL_COLOURS`); the rings that mark the touched taxel.
+
+        ``activated[part]`` lists taxels drawn red; ``touched`` and ``goal`` are ``(part, taxel)``
+        drawn green and blue, ``scale`` times larger (green over blue when they are the same).
+        """
+        activated = activated or {}
+        colours = {}
+        for part, geoms in self._taxel_geoms.items():
+            colours[part] = np.tile(TAXEL_COLOURS["idle"], (len(geoms), 1))
+            colours[part][np.asarray(list(activated.get(part, ())), dtype=int)] = TAXEL_COLOURS[
+                "active"
+            ]
+        enlarge: dict[str, list[int]] = {}
+        for state, mark in (("goal", goal), ("touched", touched)):  # touched drawn over the goal
+            if mark is not None and mark[0] in colours:
+                colours[mark[0]][mark[1]] = TAXEL_COLOURS[state]
+                enlarge.setdefault(mark[0], []).append(mark[1])
+        self.paint(colours, enlarge=enlarge, scale=scale)
+        if touched is None or touched[0] not in colours:
+            return []
+        return [Ring(touched[0], touched[1], TAXEL_COLOURS["touched"])]
+
+    def show_outcome(
+        self, outcome: ReachOutcome, *, goal: tuple[str, int] | None = None, scale: float = 1.6
+    ) -> list[Ring]:
+        """Pose at a movement's final posture, its taxels highlighted; the rings to draw."""
+        self.pose(outcome.final_q)
+        touched = None
+        if outcome.part is not None and outcome.taxel is not None:
+            touched = (outcome.part, outcome.taxel)
+        return self.highlight(activated=outcome.activated, touched=touched, goal=goal, scale=scale)
 
     def pose(self, q: np.ndarray) -> None:
         """Put the body in posture ``q`` (rad, ``(n_joints,)`` in ``body.joint_names`` order)."""
-        self._q = np.asarray(q, dtype=float).copy()
+        q = np.asarray(q, dtype=float)
+        if q.shape != (self.body.n_joints,):
+            raise ValueError(
+                f"A posture must have shape ({self.body.n_joints},) for joints "
+                f"{list(self.body.joint_names)}; got shape {q.shape}."
+            )
+        self._q = q.copy()
         self.data.qpos[:] = 0.0
         self.data.qpos[self._qadr] = self._q
         mujoco.mj_forward(self.model, self.data)
 
-    def render(self, rings: Sequence[Ring] = ()) -> np.ndarray:
-        """``(height, width, 3)`` uint8 picture of the current posture, with ``rings`` drawn."""
-        self._renderer.update_scene(self.data, camera=self.camera)
-        for ring in rings:
-            self._add_ring(ring)
-        return self._renderer.render()
+    def render(
+        self, rings: Sequence[Ring] = (), *, width: int | None = None, height: int | None = None
+    ) -> np.ndarray:
+        """``(height, width, 3)`` uint8 picture of the current posture, with ``rings`` drawn.
 
-    def _add_ring(self, ring: Ring) -> None:
-        scene = self._renderer.scene
+        ``width`` and ``height`` (pixels) default to the view's.
+        """
+        width = self.width if width is None else width
+        height = self.height if height is None else height
+        renderer = self._renderer
+        if renderer is None or (renderer.width, renderer.height) != (width, height):
+            self._check_size(width, height)
+            if renderer is not None:
+                renderer.close()
+            renderer = self._renderer = mujoco.Renderer(self.model, height=height, width=width)
+            if self._fast:
+                renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
+        renderer.update_scene(self.data, camera=self.camera)
+        for ring in rings:
+            self._add_ring(renderer.scene, ring)
+        return renderer.render()
+
+    def launch_viewer(self) -> Any:
+        """An interactive passive viewer on this view (needs a display); call ``.sync()`` per frame."""
+        import mujoco.viewer
+
+        handle = mujoco.viewer.launch_passive(
+            self.model, self.data, show_left_ui=False, show_right_ui=False
+        )
+        with handle.lock():
+            handle.cam.lookat[:] = self.camera.lookat
+            handle.cam.distance = self.camera.distance
+            handle.cam.azimuth = self.camera.azimuth
+            handle.cam.elevation = self.camera.elevation
+        return handle
+
+    def _add_ring(self, scene: mujoco.MjvScene, ring: Ring) -> None:
         centre = self.body.taxel_world_positions(ring.part, self._q)[ring.taxel]
         normal = self.body.taxel_world_normals(ring.part, self._q)[ring.taxel]
         side = np.cross(normal, [0.0, 0.0, 1.0] if abs(normal[2]) < 0.9 else [1.0, 0.0, 0.0])
@@ -227,7 +320,9 @@ class SkinView:
 
     def close(self) -> None:
         """Free the renderer's OpenGL context."""
-        self._renderer.close()
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
 
     def __enter__(self) -> SkinView:
         return self
@@ -256,23 +351,8 @@ def render_outcome(
     matplotlib.use("Agg")
     from matplotlib.figure import Figure
 
-    colours = {}
-    for part_name, skin in body.skin.items():
-        rgba = np.tile(_IDLE, (skin.n_taxels, 1))
-        rgba[list(outcome.activated.get(part_name, ()))] = _ACTIVE
-        if outcome.part == part_name and outcome.taxel is not None:
-            rgba[outcome.taxel] = _TOUCHED
-        colours[part_name] = rgba
-    rings: list[Ring] = []
-    enlarge: dict[str, Sequence[int]] = {}
-    if outcome.part is not None and outcome.taxel is not None:  # the pen tip covers it: ring it
-        green = (float(_TOUCHED[0]), float(_TOUCHED[1]), float(_TOUCHED[2]), 1.0)
-        rings.append(Ring(outcome.part, outcome.taxel, green))
-        enlarge[outcome.part] = [outcome.taxel]
     with SkinView(body, part=part, width=width, height=height) as view:
-        view.paint(colours, enlarge=enlarge)
-        view.pose(outcome.final_q)
-        pixels = view.render(rings)
+        pixels = view.render(view.show_outcome(outcome))
     if outcome.touched:
         title = (
             f"{outcome.mode} reach: touched {outcome.part} taxel {outcome.taxel} with the "
