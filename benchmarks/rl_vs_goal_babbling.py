@@ -4,8 +4,8 @@ Every method gets the same number of movements on the body (``--budget``; an RL 
 moves the arm is one movement, a goal-babbling iteration of these strategies is one movement) and
 the same evaluation: the test taxels of the low-res part, reached exactly / with error / unreached,
 and the MRE over the reached ones (``selftouch.experiments.evaluation``), at every tenth of the
-budget, each target tried ``eval_repeats`` (2) times, the best try kept. Goal babbling runs through
-``selftouch.experiments.run_trial``; RL through ``selftouch.rl.run_rl_trial``; both on the same body
+budget, each target tried ``eval_repeats`` (2) times, the best try kept. Every method runs through
+``selftouch.experiments.run_trial`` (an RL preset is an experiment strategy), on the same body
 (``--mode``, fast by default to stay within 30 minutes: physical mode, the project's default, takes
 about 4 times as long for the RL trials; ``--motor-noise``, the body's default 0.01 rad). 5 trials
 per method and part (``--trials``).
@@ -15,6 +15,10 @@ one JSON object ``{method: {"movements": n, "exact": k, "mre_cm": x, "touched": 
 where ``exact`` and ``mre_cm`` are means over all trials of all parts (``mre_cm`` over the trials
 that reached any target; null if none did), ``touched`` the fraction of test targets on which the
 part was touched.
+
+The same comparison as a study, with its results directory, figures and report (the finding
+"goal babbling reaches more taxels than deep RL" per setting): ``selftouch study rl`` (physical mode,
+``--budget`` movements, 3000 by default).
 
 Needs ``pip install "selftouch[rl]"``. Default size: 4 methods x 2 parts x 5 trials at 5000
 movements in fast mode, 7-8 minutes on 2 cores (``--workers 2``) of a machine shared with other jobs.
@@ -40,32 +44,22 @@ def _run(job: tuple[str, str, int, int, str, float, int]) -> dict[str, Any]:
     """One trial: the final metrics row and the per-checkpoint rows."""
     method, part, trial, budget, mode, motor_noise, eval_every = job
     os.environ.setdefault("MUJOCO_GL", "egl")
+    from selftouch.experiments import ExperimentConfig, run_trial
+
     start = time.perf_counter()
-    if method in GOAL_BABBLING:
-        from selftouch.experiments import ExperimentConfig, run_trial
-
-        config = ExperimentConfig(
-            part=part,
-            resolution="low",
-            mode=mode,
-            motor_noise=motor_noise,
-            eval_repeats=EVAL_REPEATS,
-            strategy=method,
-            n_trials=max(trial + 1, 1),
-            n_iterations=budget,
-            eval_every=eval_every,
-            grid_size=0,
-        )
-        metrics = run_trial(config, trial).metrics
-    else:
-        from selftouch.rl import run_rl_trial
-
-        task = {"part": part, "resolution": "low", "mode": mode, "motor_noise": motor_noise}
-        result = run_rl_trial(
-            method, task, budget, trial, eval_every=eval_every, eval_repeats=EVAL_REPEATS
-        )
-        metrics = result.metrics
-    rows = metrics.to_dict("records")
+    config = ExperimentConfig(
+        part=part,
+        resolution="low",
+        mode=mode,
+        motor_noise=motor_noise,
+        eval_repeats=EVAL_REPEATS,
+        strategy=method,
+        n_trials=max(trial + 1, 1),
+        n_iterations=budget,
+        eval_every=eval_every,
+        grid_size=0,
+    )
+    rows = run_trial(config, trial).metrics.to_dict("records")
     return {
         "method": method,
         "part": part,

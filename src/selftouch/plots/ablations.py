@@ -230,6 +230,11 @@ def collisions_hand_vs_all(results: Results, basis: str) -> list[Draft]:
     return out
 
 
+def _cm(value: float) -> str:
+    """An MRE in cm, or ``n/a`` when no target was reached."""
+    return f"{value:.2f}" if np.isfinite(value) else "n/a"
+
+
 def goal_babbling_vs_rl(results: Results, setting: str) -> list[Draft]:
     """Each goal-babbling strategy against each RL strategy of a setting, at equal movements."""
     exps = results.experiments_of(setting)
@@ -245,7 +250,8 @@ def goal_babbling_vs_rl(results: Results, setting: str) -> list[Draft]:
             mre = samples(results, [g, r], "mre_cm", "movements", movements=s.movements)
             evidence = (
                 f"exact {g.strategy_label} {s.mean(g.name):.1f} vs {r.strategy_label} "
-                f"{s.mean(r.name):.1f}; MRE {mre.mean(g.name):.2f} vs {mre.mean(r.name):.2f} cm"
+                f"{s.mean(r.name):.1f}; MRE {_cm(mre.mean(g.name))} vs {_cm(mre.mean(r.name))} cm "
+                f"(n/a: no target reached)"
             )
             out.append(
                 _draft(
