@@ -106,26 +106,12 @@ _GROUPS = {
         "neck",
     ),
     "body": ("mode", "collisions", "motor_noise", "start_jitter"),
-    "strategy": (
-        "strategy",
-        "inverse_sigma",
-        "inverse_sigma_unit",
-        "eps",
-        "cells",
-        "do_trials",
-        "do_budget",
-        "do_x0_noise",
-        "bootstrap_until",
-        "bootstrap_touches",
-        "bootstrap_moves",
-        "bootstrap_radius",
-    ),
 }
 
 
 def _add_experiment_options(parser: argparse.ArgumentParser, *, study: bool) -> None:
     """Options that set ExperimentConfig fields (for ``study`` they override every experiment)."""
-    from selftouch.experiments.config import ExperimentConfig
+    from selftouch.experiments.config import STRATEGY_OVERRIDES, ExperimentConfig
 
     fields = {f.name: f for f in dataclasses.fields(ExperimentConfig)}
     options = {field: option for option, field in _option_fields().items()}
@@ -135,8 +121,9 @@ def _add_experiment_options(parser: argparse.ArgumentParser, *, study: bool) -> 
         "strategy": "strategy (each parameter defaults to the strategy preset's value)",
         "budget": "trials and evaluation",
     }
-    placed = {name for names in _GROUPS.values() for name in names}
-    groups = {**_GROUPS, "budget": tuple(n for n in fields if n not in placed)}
+    named = {**_GROUPS, "strategy": ("strategy", *STRATEGY_OVERRIDES)}
+    placed = {name for names in named.values() for name in names}
+    groups = {**named, "budget": tuple(n for n in fields if n not in placed)}
     for key, names in groups.items():
         title = titles[key]
         if study:

@@ -230,7 +230,11 @@ class ExperimentConfig:
         doc="Goal-space padding on each side, as a fraction of the taxel box extent.",
     )
     """Goal-space padding on each side, as a fraction of the taxel box extent (1.0: scripts)."""
-    strategy: str = param("dgb-32x32", constraint=_StrategyName(), doc="Registered strategy name.")
+    strategy: str = param(
+        "dgb-32x32",
+        constraint=_StrategyName(),
+        doc="Strategy: exploration, whole-body (modular) or deep RL (needs selftouch[rl]).",
+    )
     """Registered exploration strategy name (see ``selftouch.exploration.strategy_names()``), or a
     deep-RL preset (``selftouch.rl.method_names()``: ``sac-her``, ``ppo``, ...; needs
     ``selftouch[rl]``), trained for ``n_iterations`` movements and evaluated the same way."""
