@@ -28,7 +28,8 @@ An outcome is the touched (part, taxel) or "none". Figures per set:
 - ``p``: one-sided stratified permutation test (``--permutations`` relabellings, seeded) of "the set's
   outcomes and the reference's are exchangeable within every target"; the statistic is the mean TV,
   so a small p means the mean TV exceeds what sampling alone gives. The floor row's p is a check of
-  the test (it should not be small). Raw p per variant, no multiplicity correction.
+  the test (it should not be small). Raw p per variant, no multiplicity correction; ``null``: the
+  mean TV averaged over the relabellings (what sampling alone gives for that pair of sets).
 - ``touch %``: movements that touched a taxel; ``distinct``: mean number of distinct taxels touched
   per target over its K draws.
 - ``hist r`` / ``hist TV``: study level, the per-taxel touch frequencies over all N*K movements:
@@ -36,14 +37,16 @@ An outcome is the touched (part, taxel) or "none". Figures per set:
   the two touched-taxel histograms (each normalised over its touches).
 - ``settled %``, ``warn``, ``steps``: stability: movements that came to rest before the timeout,
   movements in which MuJoCo raised any warning (read from the body's workspace), mean physics steps.
-- ``moves/s``: median over the K rounds; the sets run interleaved (round k runs every set's draw k,
-  in an order rotated each round), timing only ``Body.reach``. ``speedup``: median over rounds of
-  the reference's time over the set's time in the same round (the floor row shows its spread).
+- ``moves/s``: per core, from the CPU time (``time.process_time``) of the ``Body.reach`` calls
+  only, the median over the K rounds. The sets run interleaved: round k runs every set's draw k on
+  25 targets, then the next 25, in an order rotated each time. ``speedup``: median over rounds of
+  the reference's CPU time over the set's in the same round (the floor row shows its spread).
 
 The LAST line printed is one JSON object ``{variant: {"mean_tv", "floor_tv", "p", "touch_rate",
 "moves_per_s", "speedup", "hist_r", "hist_tv"}, ..., "n_targets": N, "draws": K, "resolution": ...}``;
 ``"reference"`` holds the default body's own touch rate and speed with the floor's TV and p (its
-second draws against it), ``"reference_2nd_draws"`` the floor row itself. About 3 min per resolution at the defaults on one loaded core.
+second draws against it), ``"reference_2nd_draws"`` the floor row itself.
+About 65 s per resolution at the defaults on one core of the loaded 2-core machine.
 """
 
 from __future__ import annotations
@@ -75,6 +78,7 @@ REFERENCE_SEED, FLOOR_SEED = 101, 102
 REFERENCE, FLOOR = "reference", "reference (2nd draws)"
 JSON_KEYS = {FLOOR: "reference_2nd_draws"}
 NONE = -1  # outcome code of "no taxel touched"
+CHUNK = 25  # targets per interleaved slice: every set runs each slice before the next one
 
 
 # ----------------------------------------------------------------------------- statistics
@@ -176,21 +180,25 @@ def outcome_codes(body: Body) -> dict[str, int]:
     return offsets
 
 
-def run_round(draw_set: DrawSet, qs: np.ndarray, draw: int, offsets: dict[str, int]) -> None:
-    """Execute draw ``draw`` of every target; record codes, timing and stability."""
+def run_chunk(
+    draw_set: DrawSet, qs: np.ndarray, rows: range, draw: int, offsets: dict[str, int]
+) -> None:
+    """Execute draw ``draw`` of the targets ``rows``; record codes, CPU time and stability."""
     body = draw_set.body
-    rngs = [np.random.default_rng((draw_set.seed, i, draw)) for i in range(len(qs))]
+    rngs = [np.random.default_rng((draw_set.seed, i, draw)) for i in rows]
     data = body._workspace()  # the thread's MjData: its warnings, reset by every movement
     elapsed = 0.0
-    for i, (q, rng) in enumerate(zip(qs, rngs, strict=True)):
-        start = time.perf_counter()
-        out = body.reach(q, mode="physical", rng=rng)
-        elapsed += time.perf_counter() - start
+    for i, rng in zip(rows, rngs, strict=True):
+        start = time.process_time()
+        out = body.reach(qs[i], mode="physical", rng=rng)
+        elapsed += time.process_time() - start
         draw_set.codes[i, draw] = NONE if out.part is None else offsets[out.part] + out.taxel
         draw_set.settled += out.settled
         draw_set.steps += out.steps
         draw_set.warned += bool(np.any(data.warning.number))
-    draw_set.seconds.append(elapsed)
+    while len(draw_set.seconds) <= draw:
+        draw_set.seconds.append(0.0)
+    draw_set.seconds[draw] += elapsed
 
 
 def targets(body: Body, n: int, seed: int) -> np.ndarray:
@@ -215,7 +223,7 @@ def main() -> None:
     n, k = args.targets, args.draws
 
     def config(**overrides: float) -> BodyConfig:
-        return BodyConfig(resolution=args.resolution, actuated=("right",), **overrides)  # type: ignore[arg-type]
+        return BodyConfig(resolution=args.resolution, actuated=("right",), **overrides)
 
     reference = Body(config())
     qs = targets(reference, n, args.seed)
@@ -229,10 +237,12 @@ def main() -> None:
         sets[name] = DrawSet(body=Body(config(**overrides)), seed=seed, codes=np.zeros((n, k), int))
     names = list(sets)
     wall = time.perf_counter()
+    chunks = [range(c, min(c + CHUNK, n)) for c in range(0, n, CHUNK)]
     for draw in range(k):
-        for j in range(len(names)):
-            name = names[(j + draw) % len(names)]
-            run_round(sets[name], qs, draw, offsets)
+        for c, rows in enumerate(chunks):
+            for j in range(len(names)):
+                name = names[(j + draw + c) % len(names)]
+                run_chunk(sets[name], qs, rows, draw, offsets)
     print(
         f"{args.resolution}-res, {n} targets x {k} draws, motor noise "
         f"{reference.config.motor_noise} rad, {len(sets) * n * k} movements in "
