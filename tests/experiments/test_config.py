@@ -153,8 +153,9 @@ BAD = [
 @pytest.mark.parametrize(("fields", "message"), BAD)
 def test_bad_fields_give_exact_messages(fields, message):
     from selftouch.exploration.modular_configs import modular_strategy_names
+    from selftouch.rl import method_names
 
-    message = message.format(names=[*strategy_names(), *modular_strategy_names()])
+    message = message.format(names=[*strategy_names(), *modular_strategy_names(), *method_names()])
     with pytest.raises(ParameterError, match=re.escape(message) + "$"):
         ExperimentConfig(**fields)
 
