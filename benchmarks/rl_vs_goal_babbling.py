@@ -18,7 +18,7 @@ part was touched.
 
 The same comparison as a study, with its results directory, figures and report (the finding
 "goal babbling reaches more taxels than deep RL" per setting): ``selftouch study rl`` (physical mode,
-``--budget`` movements, 3000 by default).
+``--budget`` movements, 5000 by default).
 
 Needs ``pip install "selftouch[rl]"``. Default size: 4 methods x 2 parts x 5 trials at 5000
 movements in fast mode, 7-8 minutes on 2 cores (``--workers 2``) of a machine shared with other jobs.

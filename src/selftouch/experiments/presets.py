@@ -14,6 +14,9 @@ Study presets:
 - ``whole-body``: both hands discover every part, AMB vs random vs fixed module choice.
 - ``collisions``: the paper's strategies with the original's collision rule (only the hands collide)
   vs every arm link colliding, torso and head low-res.
+- ``do-noise``: DGB 32x32, DGB + DO and DGB 32x32 exploring with CMA-ES's initial step (0.2 rad),
+  torso and head low-res: whether DO's gain at equal movements is its optimisation or its search
+  width.
 - ``rl``: deep RL (SAC + HER, PPO; ``selftouch[rl]``) against goal babbling (DGB 32x32, RGB) at
   the same movement budget (``--budget``, default :data:`RL_BUDGET`), torso and head low-res, 5
   trials each, evaluated the same way.
@@ -29,6 +32,7 @@ from selftouch.experiments.config import (
     ExperimentConfig,
 )
 from selftouch.experiments.study import StudyConfig
+from selftouch.exploration.optimization import DirectOptimizationConfig
 from selftouch.validation import ParameterError, _suggest
 
 __all__ = [
@@ -100,10 +104,13 @@ _LOW_RES_TASKS = [("right", part, "low") for part in ("torso", "head")]
 WHOLE_BODY_STRATEGIES: tuple[str, ...] = ("amb-dgb", "random-dgb", "fixed-dgb")
 
 
+#: CMA-ES's initial step (rad) in direct optimization: the ``do-noise`` study's wide DGB noise.
+DO_SIGMA0: float = DirectOptimizationConfig().sigma0
+
 #: The ``rl`` study: the deep-RL presets, then the goal-babbling strategies they are measured against.
 RL_STRATEGIES: tuple[str, ...] = ("sac-her", "ppo", "dgb-32x32", "rgb")
 #: Default movement budget per trial of the ``rl`` study (``--budget`` sets another).
-RL_BUDGET = 3000
+RL_BUDGET = 5000
 
 #: Strategies the paper ran with direct optimization: on low-res skin only.
 _DO_STRATEGIES = ("rgb-do", "dgb-do")
@@ -176,6 +183,17 @@ _STUDIES: dict[str, tuple[str, list[dict[str, Any]]]] = {
         "Ablation: the original's collision rule (only the hands collide) vs every arm link, "
         "torso and head low-res.",
         _grid(_LOW_RES_TASKS, variants=({"collisions": "hand"}, {"collisions": "all"})),
+    ),
+    "do-noise": (
+        "Ablation: DGB + DO against DGB 32x32 at its own noise (0.05 rad) and at CMA-ES's initial "
+        "step (0.2 rad), torso and head low-res, 10 trials: is DO's gain its optimisation or its "
+        "wider search?",
+        _grid(_LOW_RES_TASKS, ("dgb-32x32", "dgb-do"))
+        + _grid(
+            _LOW_RES_TASKS,
+            ("dgb-32x32",),
+            ({"inverse_sigma": DO_SIGMA0, "inverse_sigma_unit": "rad"},),
+        ),
     ),
     "rl": (
         f"Beyond the paper: deep RL (SAC + HER, PPO; needs selftouch[rl]) against goal babbling "

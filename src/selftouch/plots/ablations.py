@@ -10,6 +10,9 @@ Experiments are grouped by their config fields (``experiment.json``), never by t
   each verdict still holds there.
 - ``study collisions`` varies ``collisions``; per task and strategy the original's hand-only rule
   is compared with every link colliding (:func:`collisions_hand_vs_all`).
+- ``study do-noise`` adds DGB 32x32 exploring with CMA-ES's initial step (0.2 rad) beside DGB and
+  DGB + DO: whether DO's gain at equal movements is its optimisation or its wider search
+  (:func:`do_gain_vs_wide_dgb`).
 - ``study rl`` trains deep-RL strategies (SAC + HER, PPO) beside goal babbling on the same
   movement budget; per setting each goal-babbling strategy is compared with each RL one at equal
   movements (:func:`goal_babbling_vs_rl`): the paper's conjecture that RL "would be insufficient".
@@ -33,6 +36,7 @@ __all__ = [
     "motor_noise_lowers_exact_rate",
     "collisions_hand_vs_all",
     "goal_babbling_vs_rl",
+    "do_gain_vs_wide_dgb",
     "ablation_findings",
     "is_strategy_variant",
 ]
@@ -69,6 +73,18 @@ RULES: dict[str, Rule] = {
             "Per task and strategy, the experiment with collisions = 'hand' (only the hand, pen "
             "and wrist casing collide, as in the original) reaches more test taxels exactly than "
             "the one with collisions = 'all'; one-sided Welch t-test.",
+        ),
+        Rule(
+            "do-gain-vs-wide-dgb",
+            "DGB + DO gains nothing over DGB that explores as widely",
+            "do-noise",
+            "absence",
+            "DGB + DO minus the wide DGB, test taxels reached exactly",
+            "Per task, DGB + DO against DGB without DO whose inverse-model noise is set "
+            "(inverse_sigma: the do-noise study sets it to CMA-ES's initial step, 0.2 rad), at "
+            "equal movements on the body: a clear gain is significantly more test taxels reached "
+            "exactly (one-sided Welch t-test); the finding holds unless the gain is significant. "
+            "Checked on the movements basis only (DO makes about 10 movements an iteration).",
         ),
         Rule(
             "goal-babbling-vs-rl",
@@ -231,8 +247,8 @@ def collisions_hand_vs_all(results: Results, basis: str) -> list[Draft]:
 
 
 def _cm(value: float) -> str:
-    """An MRE in cm, or ``n/a`` when no target was reached."""
-    return f"{value:.2f}" if np.isfinite(value) else "n/a"
+    """An MRE in cm, or ``n/a (none reached)`` when no target was reached."""
+    return f"{value:.2f}" if np.isfinite(value) else "n/a (none reached)"
 
 
 def goal_babbling_vs_rl(results: Results, setting: str) -> list[Draft]:
@@ -250,8 +266,7 @@ def goal_babbling_vs_rl(results: Results, setting: str) -> list[Draft]:
             mre = samples(results, [g, r], "mre_cm", "movements", movements=s.movements)
             evidence = (
                 f"exact {g.strategy_label} {s.mean(g.name):.1f} vs {r.strategy_label} "
-                f"{s.mean(r.name):.1f}; MRE {_cm(mre.mean(g.name))} vs {_cm(mre.mean(r.name))} cm "
-                f"(n/a: no target reached)"
+                f"{s.mean(r.name):.1f}; MRE {_cm(mre.mean(g.name))} vs {_cm(mre.mean(r.name))} cm"
             )
             out.append(
                 _draft(
@@ -271,9 +286,53 @@ def goal_babbling_vs_rl(results: Results, setting: str) -> list[Draft]:
     return out
 
 
+_INVERSE = ("inverse_sigma", "inverse_sigma_unit")
+
+
+def do_gain_vs_wide_dgb(results: Results) -> list[Draft]:
+    """DGB + DO against DGB with a set (wider) inverse noise, per task, at equal movements."""
+    out = []
+    for d in results.experiments:
+        if not (d.is_dgb and d.is_direct_optimization) or is_strategy_variant(d):
+            continue
+        for w in results.experiments:
+            wide = w.is_dgb and not w.is_direct_optimization and w.task == d.task
+            if not wide or w.config.get("inverse_sigma") is None:
+                continue
+            if {k: v for k, v in w.variant.items() if k not in _INVERSE} != d.variant:
+                continue  # another body or study variant
+            s = samples(results, [d, w], "reached_exact", "movements")
+            if not s.comparable:
+                continue
+            t = welch_test(s[d.name], s[w.name], alternative="greater")
+            mre = samples(results, [d, w], "mre_cm", "movements", movements=s.movements)
+            sigma = f"{float(w.config['inverse_sigma']):g} {w.config.get('inverse_sigma_unit')}"
+            evidence = (
+                f"exact {d.strategy_label} {s.mean(d.name):.1f} vs {w.strategy_label} at inverse "
+                f"noise {sigma} {s.mean(w.name):.1f}; MRE {_cm(mre.mean(d.name))} vs "
+                f"{_cm(mre.mean(w.name))} cm"
+            )
+            out.append(
+                _draft(
+                    "do-gain-vs-wide-dgb",
+                    f"{d.task_label}: {d.strategy_label} vs {w.strategy_label} (noise {sigma})",
+                    f"{d.setting}/{w.setting}",
+                    "movements",
+                    s,
+                    t.effect,
+                    t.p,
+                    t.effect > 0,
+                    min(s.n(d.name), s.n(w.name)),
+                    evidence,
+                    [d, w],
+                )
+            )
+    return out
+
+
 def ablation_findings(results: Results) -> list[Draft]:
     """Every ablation finding the results allow, on both bases."""
-    drafts: list[Draft] = []
+    drafts: list[Draft] = [*do_gain_vs_wide_dgb(results)]
     for setting in results.settings:
         drafts.extend(goal_babbling_vs_rl(results, setting))
     for basis in BASES:
