@@ -246,7 +246,10 @@ def _synthetic_trial(
                     reached = int(tgt)
                 else:
                     d = np.linalg.norm(taxels - taxels[tgt], axis=1)
-                    reached = int(rng.choice(np.argsort(d)[1:6]))
+                    near = [j for j in np.argsort(d)[1:] if reachable[j]][
+                        :5
+                    ]  # never the unreachable
+                    reached = int(rng.choice(near))
                 err = (
                     float(np.linalg.norm(taxels[reached] - taxels[tgt])) if reached >= 0 else np.nan
                 )

@@ -289,6 +289,10 @@ def goal_babbling_vs_rl(results: Results, setting: str) -> list[Draft]:
 _INVERSE = ("inverse_sigma", "inverse_sigma_unit")
 
 
+def _without_inverse(variant: dict) -> dict:
+    return {k: v for k, v in variant.items() if k not in _INVERSE}
+
+
 def do_gain_vs_wide_dgb(results: Results) -> list[Draft]:
     """DGB + DO against DGB with a set (wider) inverse noise, per task, at equal movements."""
     out = []
@@ -299,7 +303,7 @@ def do_gain_vs_wide_dgb(results: Results) -> list[Draft]:
             wide = w.is_dgb and not w.is_direct_optimization and w.task == d.task
             if not wide or w.config.get("inverse_sigma") is None:
                 continue
-            if {k: v for k, v in w.variant.items() if k not in _INVERSE} != d.variant:
+            if _without_inverse(w.variant) != _without_inverse(d.variant):
                 continue  # another body or study variant
             s = samples(results, [d, w], "reached_exact", "movements")
             if not s.comparable:

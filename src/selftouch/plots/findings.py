@@ -131,7 +131,8 @@ RULES: dict[str, Rule] = {
             "Per torso setting, pooled over every strategy but motor babbling: each test taxel's "
             "exact rate over all trials and tries falls with its lateral position |u| (Spearman "
             "rho < 0, one-sided); the outer columns are the taxels with |u| >= 2/3 of the largest. "
-            "Taxels that no static posture can touch (taxels.csv reachable = false) are left out "
+            "Taxels that no static posture can touch (taxels.csv reachable = false, and no "
+            "evaluation try of the task touched them) are left out "
             "and listed: a geometric impossibility is not a learning difficulty.",
         ),
     )

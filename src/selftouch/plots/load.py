@@ -87,7 +87,8 @@ class Results:
             ``touches_per_100`` (touching movements per 100 iterations of the interval).
         tests: every row of every ``tests.csv`` plus ``experiment``, ``task``, ``setting``,
             ``strategy``, ``trial``.
-        taxels: every ``taxels.csv`` row plus ``experiment``; ``reachable`` is a nullable boolean
+        taxels: every ``taxels.csv`` row plus ``experiment``; ``reachable`` is a nullable boolean,
+            also true where an evaluation try of the same task touched the taxel
             (``<NA>``: unknown).
         skipped: the damaged or unfinished trials left out (:class:`TrialCheck` records), of
             single-part and whole-body experiments.
@@ -403,13 +404,15 @@ def load_results(results_dir: str | Path) -> Results:
     interval = metrics.groupby(["experiment", "trial"])["iteration"].diff()
     interval = interval.fillna(metrics["iteration"]).where(lambda s: s > 0)
     metrics["touches_per_100"] = metrics["touches"] * 100.0 / interval
+    tests = _concat(frames["tests"], [*_TAGS, *results_format.TESTS_COLUMNS])
+    taxels = _concat(frames["taxels"], [*results_format.TAXELS_COLUMNS, "experiment"])
     return Results(
         root=root,
         kind=kind,
         experiments=experiments,
         metrics=metrics.reset_index(drop=True),
-        tests=_concat(frames["tests"], [*_TAGS, *results_format.TESTS_COLUMNS]),
-        taxels=_concat(frames["taxels"], [*results_format.TAXELS_COLUMNS, "experiment"]),
+        tests=tests,
+        taxels=_observed_reachable(taxels, tests, experiments),
         skipped=skipped,
         warnings=warnings,
         study=study,
@@ -421,6 +424,30 @@ def load_results(results_dir: str | Path) -> Results:
         choices=_concat(frames["choices"], [*_TAGS, "iteration", "module"]),
         module_taxels=_concat(frames["module_taxels"], []),
     )
+
+
+def _observed_reachable(
+    taxels: pd.DataFrame, tests: pd.DataFrame, experiments: list[Experiment]
+) -> pd.DataFrame:
+    """``taxels`` with ``reachable`` also true for every taxel some evaluation try touched.
+
+    ``taxels.csv`` records a sampled static search (a lower bound); a taxel that a try of any
+    trial of the same task and collision rule touched is reachable by that very posture.
+    """
+    if taxels.empty or tests.empty:
+        return taxels
+    body = {e.name: (e.task, e.config.get("collisions")) for e in experiments}
+    hit = tests[tests["reached"] >= 0]
+    touched: dict[Any, set[int]] = {}
+    for name, reached in hit.groupby("experiment")["reached"]:
+        touched.setdefault(body.get(str(name)), set()).update(int(t) for t in reached.unique())
+    seen = [
+        int(t) in touched.get(body.get(str(x)), set())
+        for x, t in zip(taxels["experiment"], taxels["taxel"], strict=True)
+    ]
+    reachable = taxels["reachable"].astype("boolean")
+    known_seen = pd.array(seen, dtype="boolean") & reachable.notna().to_numpy()
+    return taxels.assign(reachable=reachable.mask(known_seen, True))
 
 
 def _sort(experiments: list[Experiment], strategy_key: Callable[[Experiment], Any]) -> None:
