@@ -468,14 +468,25 @@ def handmade_tests(
     n_iterations: int = 1000,
     repeats: int = 2,
     trial: int = 0,
+    reachable: Any = None,
 ) -> pd.DataFrame:
-    """tests.csv at the last checkpoint: target i touched exactly by round(rate_i * tries) tries."""
+    """tests.csv at the last checkpoint: target i touched exactly by round(rate_i * tries) tries.
+
+    A taxel marked unreachable (``reachable`` False; None: unknown) is never touched: its target's
+    tries touch the next reachable test taxel instead.
+    """
+    can = [
+        r is None or bool(r) for r in (reachable if reachable is not None else [None] * len(taxels))
+    ]
     rows = []
     for i, tgt in enumerate(test):
-        hits = int(round(exact_rate[i] * repeats))
+        hits = int(round(exact_rate[i] * repeats)) if can[int(tgt)] else 0
         for k in range(repeats):
             exact = k < hits
-            other = int(test[(i + 1) % len(test)])
+            j = i + 1
+            while not can[int(test[j % len(test)])]:
+                j += 1
+            other = int(test[j % len(test)])
             reached = int(tgt) if exact else other
             rows.append(
                 {
@@ -507,7 +518,8 @@ def write_handmade(root: Path, spec: Mapping[str, Mapping[str, Any]]) -> Path:
         n_trials = len(next(iter(finals.values())))
         cfg["n_trials"] = n_trials
         taxels, test, reachable = task_taxels(cfg["part"], cfg["resolution"])
-        write_experiment_files(root / name, cfg, taxels, test, e.get("reachable", reachable))
+        reachable = e.get("reachable", reachable)
+        write_experiment_files(root / name, cfg, taxels, test, reachable)
         for k in range(n_trials):
             final = {c: v[k] for c, v in finals.items()}
             metrics = handmade_metrics(
@@ -519,7 +531,12 @@ def write_handmade(root: Path, spec: Mapping[str, Mapping[str, Any]]) -> Path:
             )
             rates = np.asarray(e.get("rates", np.full(len(test), 0.5)), dtype=float)
             tests = handmade_tests(
-                taxels, test, rates, n_iterations=cfg["n_iterations"], repeats=cfg["eval_repeats"]
+                taxels,
+                test,
+                rates,
+                n_iterations=cfg["n_iterations"],
+                repeats=cfg["eval_repeats"],
+                reachable=list(reachable),
             )
             dataset = {
                 "q": np.zeros((0, 5)),
