@@ -1,6 +1,7 @@
 """RL baselines as experiment strategies: HER + SAC trains, trials are reproducible, stored and
 evaluated like goal babbling, and the ``rl`` study compares them with goal babbling."""
 
+import json
 import re
 import sys
 
@@ -189,6 +190,8 @@ def test_an_rl_study_is_stored_checked_and_compared_with_goal_babbling(tmp_path)
     for e in study.experiments:
         check = verify_trial(trial_dir(out / e.name, 0))
         assert check.complete, check.problems
+    meta = json.loads((trial_dir(out / "right-torso-low__ppo", 0) / "meta.json").read_text())
+    assert meta["rl"]["method"]["algorithm"] == "ppo" and meta["rl"]["env"]["action"] == "absolute"
     results = load_results(out)
     ppo = results.experiment("right-torso-low__ppo")
     assert ppo.is_rl and not ppo.is_goal_babbling and ppo.strategy_label == "PPO"

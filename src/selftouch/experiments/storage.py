@@ -143,6 +143,8 @@ def write_trial(result: TrialResult, directory: str | Path) -> Path:
         "database_size": info["database_size"],
         "written": datetime.now(UTC).isoformat(timespec="seconds"),
     }
+    if "rl" in info:  # a deep-RL strategy: its preset and the env it trained on
+        meta["rl"] = info["rl"]
     return write_trial_files(directory, files, meta)
 
 
