@@ -223,6 +223,9 @@ def test_sixty_percent_rule_uses_the_mean_error() -> None:
         4: [[MISS, MISS]] * 10,
         # the best try counts: a miss and an exact try make an exact trial
         5: [[MISS, (5, 0.0)], [(4, 0.05), (5, 0.0)]] * 5,
+        # exact in 7 of 10 trials (>= 60 %) despite a mean error > 0: exact (the noise-robust
+        # rule; the paper's average of 0 would call it "error")
+        6: [[(6, 0.0)]] * 7 + [[(5, 0.01)]] * 3,
     }
     c = classify_targets(_tests(outcomes)).set_index("target")
     assert c["status"].to_dict() == {
@@ -232,8 +235,10 @@ def test_sixty_percent_rule_uses_the_mean_error() -> None:
         3: "error",
         4: "unreached",
         5: "exact",
+        6: "exact",
     }
-    np.testing.assert_allclose(c["fraction"], [0.6, 0.5, 0.7, 0.8, 0.0, 1.0])
+    assert c.loc[6, "error_m"] == pytest.approx(0.003)
+    np.testing.assert_allclose(c["fraction"], [0.6, 0.5, 0.7, 0.8, 0.0, 1.0, 1.0])
     assert np.isnan(c.loc[1, "error_m"]) and np.isnan(c.loc[4, "error_m"])
     assert c.loc[2, "error_m"] == pytest.approx(0.06 / 7)
     assert c.loc[3, "error_m"] == pytest.approx(0.03)

@@ -126,8 +126,14 @@ def classify_targets(
     Per trial a target counts by its best try. A target's error is the mean (the paper's "average
     error"; ``statistic="median"`` for a robust variant) of its best-try error over the trials
     in which some try touched the skin. A target reached in at least ``min_fraction`` of the
-    trials is ``"exact"`` if that error is at most ``tolerance_m``, else ``"error"``; the others
-    are ``"unreached"`` and their error is not shown (NaN).
+    trials is ``"exact"`` if its best try was exact (error at most ``tolerance_m``) in at least
+    ``min_fraction`` of the trials, else ``"error"``; the others are ``"unreached"`` and their
+    error is not shown (NaN).
+
+    Deviation from the paper, whose "reached with no error" is an average error of 0: with the
+    body's motor noise almost no target is exact in every trial, so an average of 0 would leave
+    no taxel blue however well the learner reaches; the same 60 % rule that decides "reached"
+    decides "exact" here (with a deterministic body the two rules agree).
 
     Args:
         tests: rows of ``tests.csv`` (one checkpoint per trial; one or more trials and tries).
@@ -169,9 +175,9 @@ def classify_targets(
     out["error_m"] = best[best["reached"]].groupby("target")["error_m"].agg(statistic)
     shown = out["fraction"] >= min_fraction - 1e-12
     out.loc[~shown, "error_m"] = np.nan
-    out["status"] = np.where(
-        ~shown, "unreached", np.where(out["error_m"] <= tolerance_m, "exact", "error")
-    )
+    exact = out["n_exact"] / out["n_trials"] >= min_fraction - 1e-12
+    exact |= out["error_m"] <= tolerance_m
+    out["status"] = np.where(~shown, "unreached", np.where(exact, "exact", "error"))
     return out.reset_index()[cols]
 
 

@@ -59,9 +59,12 @@ def plot_observation_space(
 
     The paper's rule: per trial a test taxel counts by its best try; a taxel's error is the mean
     of that error over the trials that reached some taxel, shown only when they are at least 60 %
-    of the trials. Grey: goals (uniform subsample of all trials); blue: reached without error;
-    magenta: with error (circle of radius error/5); red: reached in fewer than 60 % of the trials;
-    grey open squares: taxels no static posture can touch (``taxels.csv`` reachable = false).
+    of the trials. Grey: goals (uniform subsample of all trials); blue: reached exactly in at
+    least 60 % of the trials (the paper: an average error of 0, which the body's noise makes
+    almost impossible; :func:`~selftouch.plots.data.classify_targets`); magenta: with error
+    (circle of radius error/5); red: reached in fewer than 60 % of the trials; grey open squares:
+    taxels no static posture can touch (``taxels.csv`` reachable = false, and touched by no
+    evaluation try).
     High-res skins also show every taxel (black). Goal-space bounds dashed.
 
     Args:
@@ -102,7 +105,9 @@ def plot_observation_space(
                 color=C_GOAL,
                 alpha=0.6,
             ),
-            _marker("reached without error", marker="o", markersize=4, color=C_EXACT),
+            _marker(
+                "reached exactly (in >= 60 % of trials)", marker="o", markersize=4, color=C_EXACT
+            ),
             _marker(
                 "reached with error (circle radius = mean error / 5)",
                 marker="o",
