@@ -251,39 +251,50 @@ def _cm(value: float) -> str:
     return f"{value:.2f}" if np.isfinite(value) else "n/a (none reached)"
 
 
+def _more_exact_at_equal_movements(
+    results: Results,
+    rule_id: str,
+    label: str,
+    key: str,
+    a: Experiment,
+    b: Experiment,
+    names: tuple[str, str],
+) -> Draft | None:
+    """``a`` reaches more test taxels exactly than ``b`` at equal movements (one-sided Welch)."""
+    s = samples(results, [a, b], "reached_exact", "movements")
+    if not s.comparable:
+        return None
+    t = welch_test(s[a.name], s[b.name], alternative="greater")
+    mre = samples(results, [a, b], "mre_cm", "movements", movements=s.movements)
+    evidence = (
+        f"exact {names[0]} {s.mean(a.name):.1f} vs {names[1]} {s.mean(b.name):.1f}; MRE "
+        f"{_cm(mre.mean(a.name))} vs {_cm(mre.mean(b.name))} cm"
+    )
+    n = min(s.n(a.name), s.n(b.name))
+    return _draft(
+        rule_id, label, key, "movements", s, t.effect, t.p, t.effect > 0, n, evidence, [a, b]
+    )
+
+
 def goal_babbling_vs_rl(results: Results, setting: str) -> list[Draft]:
     """Each goal-babbling strategy against each RL strategy of a setting, at equal movements."""
     exps = results.experiments_of(setting)
-    rl = [e for e in exps if e.is_rl]
-    goal = [e for e in exps if e.is_goal_babbling]
-    out = []
-    for g in goal:
-        for r in rl:
-            s = samples(results, [g, r], "reached_exact", "movements")
-            if not s.comparable:
-                continue
-            t = welch_test(s[g.name], s[r.name], alternative="greater")
-            mre = samples(results, [g, r], "mre_cm", "movements", movements=s.movements)
-            evidence = (
-                f"exact {g.strategy_label} {s.mean(g.name):.1f} vs {r.strategy_label} "
-                f"{s.mean(r.name):.1f}; MRE {_cm(mre.mean(g.name))} vs {_cm(mre.mean(r.name))} cm"
-            )
-            out.append(
-                _draft(
-                    "goal-babbling-vs-rl",
-                    f"{g.task_label}: {g.strategy_label} vs {r.strategy_label}",
-                    setting,
-                    "movements",
-                    s,
-                    t.effect,
-                    t.p,
-                    t.effect > 0,
-                    min(s.n(g.name), s.n(r.name)),
-                    evidence,
-                    [g, r],
-                )
-            )
-    return out
+    drafts = (
+        _more_exact_at_equal_movements(
+            results,
+            "goal-babbling-vs-rl",
+            f"{g.task_label}: {g.strategy_label} vs {r.strategy_label}",
+            setting,
+            g,
+            r,
+            (g.strategy_label, r.strategy_label),
+        )
+        for g in exps
+        if g.is_goal_babbling
+        for r in exps
+        if r.is_rl
+    )
+    return [d for d in drafts if d is not None]
 
 
 _INVERSE = ("inverse_sigma", "inverse_sigma_unit")
@@ -305,32 +316,18 @@ def do_gain_vs_wide_dgb(results: Results) -> list[Draft]:
                 continue
             if _without_inverse(w.variant) != _without_inverse(d.variant):
                 continue  # another body or study variant
-            s = samples(results, [d, w], "reached_exact", "movements")
-            if not s.comparable:
-                continue
-            t = welch_test(s[d.name], s[w.name], alternative="greater")
-            mre = samples(results, [d, w], "mre_cm", "movements", movements=s.movements)
             sigma = f"{float(w.config['inverse_sigma']):g} {w.config.get('inverse_sigma_unit')}"
-            evidence = (
-                f"exact {d.strategy_label} {s.mean(d.name):.1f} vs {w.strategy_label} at inverse "
-                f"noise {sigma} {s.mean(w.name):.1f}; MRE {_cm(mre.mean(d.name))} vs "
-                f"{_cm(mre.mean(w.name))} cm"
+            draft = _more_exact_at_equal_movements(
+                results,
+                "do-gain-vs-wide-dgb",
+                f"{d.task_label}: {d.strategy_label} vs {w.strategy_label} (noise {sigma})",
+                f"{d.setting}/{w.setting}",
+                d,
+                w,
+                (d.strategy_label, f"{w.strategy_label} at inverse noise {sigma}"),
             )
-            out.append(
-                _draft(
-                    "do-gain-vs-wide-dgb",
-                    f"{d.task_label}: {d.strategy_label} vs {w.strategy_label} (noise {sigma})",
-                    f"{d.setting}/{w.setting}",
-                    "movements",
-                    s,
-                    t.effect,
-                    t.p,
-                    t.effect > 0,
-                    min(s.n(d.name), s.n(w.name)),
-                    evidence,
-                    [d, w],
-                )
-            )
+            if draft is not None:
+                out.append(draft)
     return out
 
 
