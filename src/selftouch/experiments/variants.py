@@ -74,7 +74,6 @@ def resolve_strategy(config: ExperimentConfig) -> Any:
         ParameterError: an override that the strategy has no use for (e.g. ``eps`` with RGB).
     """
     from selftouch.exploration import (
-        BootstrapConfig,
         DiscretizedProgressConfig,
         get_strategy,
     )
@@ -117,32 +116,36 @@ def resolve_strategy(config: ExperimentConfig) -> Any:
         interest = dataclasses.replace(interest, cells=tuple(config.cells))
     if interest is not base.interest:
         changes["interest"] = interest
-    do_fields: dict[str, Any] = {
-        "trials": config.do_trials,
-        "budget": config.do_budget,
-        "x0_noise": config.do_x0_noise,
-    }
-    if any(v is not None for v in do_fields.values()):
-        if base.direct_optimization is None:
-            name = next(f"do_{k}" for k, v in do_fields.items() if v is not None)
-            raise refuse(name, "direct optimization (DO)")
-        changes["direct_optimization"] = dataclasses.replace(
-            base.direct_optimization, **{k: v for k, v in do_fields.items() if v is not None}
-        )
-    boot_fields: dict[str, Any] = {
-        "until": config.bootstrap_until,
-        "touches": config.bootstrap_touches,
-        "moves": config.bootstrap_moves,
-        "radius": config.bootstrap_radius,
-    }
-    if any(v is not None for v in boot_fields.values()):
-        if base.bootstrap is None:
-            name = next(f"bootstrap_{k}" for k, v in boot_fields.items() if v is not None)
-            raise refuse(name, "a bootstrap (goal babbling)")
-        assert isinstance(base.bootstrap, BootstrapConfig)
-        changes["bootstrap"] = dataclasses.replace(
-            base.bootstrap, **{k: v for k, v in boot_fields.items() if v is not None}
-        )
+    for attribute, prefix, needs, values in (
+        (
+            "direct_optimization",
+            "do_",
+            "direct optimization (DO)",
+            {
+                "trials": config.do_trials,
+                "budget": config.do_budget,
+                "x0_noise": config.do_x0_noise,
+            },
+        ),
+        (
+            "bootstrap",
+            "bootstrap_",
+            "a bootstrap (goal babbling)",
+            {
+                "until": config.bootstrap_until,
+                "touches": config.bootstrap_touches,
+                "moves": config.bootstrap_moves,
+                "radius": config.bootstrap_radius,
+            },
+        ),
+    ):
+        given = {k: v for k, v in values.items() if v is not None}
+        if not given:
+            continue
+        part = getattr(base, attribute)
+        if part is None:
+            raise refuse(prefix + next(iter(given)), needs)
+        changes[attribute] = dataclasses.replace(part, **given)
     return dataclasses.replace(base, **changes) if changes else base
 
 
