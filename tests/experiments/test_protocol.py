@@ -205,3 +205,30 @@ def test_whole_body_experiments_run_through_the_study_runner(tmp_path):
         ExperimentConfig(part="whole-body", strategy="rgb")
     with pytest.raises(ParameterError, match="must be None for whole-body"):
         ExperimentConfig(part="whole-body", strategy="amb-dgb", eps=0.2)
+
+
+@pytest.mark.parametrize(
+    ("fields", "message"),
+    [
+        (
+            {"strategy": "rgb", "do_trials": 5},
+            "The 'do_trials' parameter of ExperimentConfig "
+            "applies only to strategies with direct optimization (DO); strategy 'rgb' has none. Got 5.",
+        ),
+        (
+            {"strategy": "rmb", "bootstrap_moves": 50},
+            "The 'bootstrap_moves' parameter of "
+            "ExperimentConfig applies only to strategies with a bootstrap (goal babbling); strategy "
+            "'rmb' has none. Got 50.",
+        ),
+    ],
+)
+def test_do_and_bootstrap_overrides_need_their_component(fields, message):
+    with pytest.raises(ParameterError, match=re.escape(message) + "$"):
+        ExperimentConfig(**fields)
+
+
+def test_do_and_bootstrap_overrides_apply():
+    strategy = ExperimentConfig(strategy="dgb-do", do_trials=7, bootstrap_moves=40).strategy_config
+    assert strategy.direct_optimization.trials == 7
+    assert strategy.bootstrap.moves == 40 and strategy.bootstrap.until == "touches"
