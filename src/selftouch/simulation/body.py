@@ -183,14 +183,15 @@ class Body:
         self.skin: dict[str, SkinPart] = {
             spec.name: build_skin_part(spec, self.config.resolution) for spec in robot.skin
         }
-        options = ModelOptions(
+        #: what the MuJoCo model is built from (rendering adds taxel visuals to the same options)
+        self.model_options = ModelOptions(
             actuated=self.joint_names,
             skin_parts=tuple(self.skin.values()),
             timestep=self.config.timestep,
             servo_timeconst=self.config.servo_timeconst,
             collisions=self.config.collisions,
         )
-        self.model = build_model(robot, options)
+        self.model = build_model(robot, self.model_options)
         self.low, self.high = robot.joint_limits(self.joint_names)
         #: every actuated joint of the body (the task's action space is a subset of it)
         self.joint_space = ActionSpace(

@@ -11,6 +11,7 @@ enlarged and ringed, a goal taxel blue and enlarged. ``show`` (:func:`render_out
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import textwrap
 from collections.abc import Mapping, Sequence
@@ -23,7 +24,7 @@ import mujoco
 import numpy as np
 
 from selftouch.simulation.body import Body, ReachOutcome
-from selftouch.simulation.model import ModelOptions, build_model, taxel_geom_name
+from selftouch.simulation.model import build_model, taxel_geom_name
 
 __all__ = ["Ring", "SkinView", "TAXEL_COLOURS", "render_outcome", "visual_model", "camera_view"]
 
@@ -54,14 +55,7 @@ _VIEWS = {
 
 def visual_model(body: Body) -> mujoco.MjModel:
     """A copy of ``body``'s MuJoCo model with a visible, non-colliding geom per taxel."""
-    options = ModelOptions(
-        actuated=body.joint_names,
-        skin_parts=tuple(body.skin.values()),
-        timestep=body.config.timestep,
-        servo_timeconst=body.config.servo_timeconst,
-        collisions=body.config.collisions,
-        taxel_visuals=True,
-    )
+    options = dataclasses.replace(body.model_options, taxel_visuals=True)
     return build_model(body.robot, options)
 
 
