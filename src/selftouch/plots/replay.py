@@ -366,7 +366,7 @@ def _progress(done: int, total: int) -> None:
 
 def add_commands(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``replay`` subcommand."""
-    from selftouch.simulation.cli import _HEIGHT, _WIDTH, _int_in
+    from selftouch.simulation.cli import _int_in, add_size_options
 
     replay = subparsers.add_parser(
         "replay",
@@ -409,18 +409,7 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
         default=0,
         help="seed of the replay's motor-noise generator (default 0)",
     )
-    replay.add_argument(
-        "--width",
-        type=_int_in(*_WIDTH),
-        default=640,
-        help=f"picture width in pixels, {_WIDTH[0]}-{_WIDTH[1]} (default 640)",
-    )
-    replay.add_argument(
-        "--height",
-        type=_int_in(*_HEIGHT),
-        default=480,
-        help=f"picture height in pixels, {_HEIGHT[0]}-{_HEIGHT[1]} (default 480)",
-    )
+    add_size_options(replay, 640, 480)
     replay.add_argument(
         "--fps",
         type=_int_in(1, 50),

@@ -37,6 +37,17 @@ _WIDTH = (16, 1600)
 _HEIGHT = (16, 1200)
 
 
+def add_size_options(parser: argparse.ArgumentParser, width: int, height: int) -> None:
+    """``--width`` and ``--height`` of a rendered picture (pixels, checked ranges)."""
+    for name, default, (low, high) in (("width", width, _WIDTH), ("height", height, _HEIGHT)):
+        parser.add_argument(
+            f"--{name}",
+            type=_int_in(low, high),
+            default=default,
+            help=f"picture {name} in pixels, {low}-{high} (default {default})",
+        )
+
+
 def _int_in(low: int, high: int) -> Callable[[str], int]:
     """An argparse type: an integer in ``[low, high]`` (argparse names the option)."""
 
@@ -171,18 +182,7 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
     )
     _add_task_options(show)
     show.add_argument("--out", type=Path, default=Path("selftouch-show.png"), help="PNG file")
-    show.add_argument(
-        "--width",
-        type=_int_in(*_WIDTH),
-        default=1200,
-        help=f"picture width in pixels, {_WIDTH[0]}-{_WIDTH[1]}",
-    )
-    show.add_argument(
-        "--height",
-        type=_int_in(*_HEIGHT),
-        default=900,
-        help=f"picture height in pixels, {_HEIGHT[0]}-{_HEIGHT[1]}",
-    )
+    add_size_options(show, 1200, 900)
     show.set_defaults(func=_cmd_show)
 
     view = subparsers.add_parser(
