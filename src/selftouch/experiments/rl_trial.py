@@ -106,17 +106,15 @@ class _Log:
         self.step_touches = np.zeros(n, dtype=np.int64)
 
     def record(self, info: dict[str, Any]) -> None:
-        i = self.movements
+        i = self.movements  # training stops at the budget: i < n
         self.movements += 1
-        if i < len(self.goals):
-            self.goals[i] = self.space.taxels[int(info["target_taxel"]), : self.space.obs_dim]
+        self.goals[i] = self.space.taxels[int(info["target_taxel"]), : self.space.obs_dim]
         if info["touched"]:
             self.interval_touches += 1
             self.cumulative += 1
             self.q.append(np.array(self.env.posture, dtype=np.float64))
             self.taxel.append(int(info["taxel"]))
-            if i < len(self.step_touches):
-                self.step_touches[i] = 1
+            self.step_touches[i] = 1
 
     def dataset(self, motor_dim: int) -> dict[str, np.ndarray]:
         taxel = np.asarray(self.taxel, dtype=np.int64)
