@@ -75,12 +75,17 @@ STRATEGY_OVERRIDES = (
 #: The strategies compared in the paper (Gama et al. 2020), by their registered names.
 PAPER_STRATEGIES = ("rmb", "rgb", "dgb-15x15", "dgb-32x32", "rgb-do", "dgb-do")
 
-_NAME_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.\-]*$")
+#: Experiment and study names: a file-system-safe directory name. ``@`` joins the variant tags of a
+#: generated name (``right-torso-low__rgb@sigma0.05rad``); the pattern is matched in full (a trailing
+#: newline is refused).
+_NAME_PATTERN = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.@\-]*")
+#: The longest name (a directory-name component, well within the usual 255-byte limit).
+NAME_MAX_LENGTH = 200
 
 
 @dataclass(frozen=True)
 class _Name(Constraint):
-    """A file-system-safe name (letters, digits, '_', '.', '-'), optionally None."""
+    """A file-system-safe name (letters, digits, '_', '.', '-', '@'), optionally None."""
 
     allow_none: bool = False
 
@@ -88,11 +93,18 @@ class _Name(Constraint):
         """Whether ``value`` is a safe name."""
         if value is None:
             return self.allow_none
-        return isinstance(value, str) and bool(_NAME_PATTERN.match(value)) and len(value) <= 120
+        return (
+            isinstance(value, str)
+            and _NAME_PATTERN.fullmatch(value) is not None
+            and len(value) <= NAME_MAX_LENGTH
+        )
 
     def describe(self) -> str:
         """The rule in words."""
-        text = "a name of letters, digits, '_', '.', '-' (at most 120 characters)"
+        text = (
+            "a name of letters, digits, '_', '.', '-', '@' that starts with a letter or digit "
+            f"(at most {NAME_MAX_LENGTH} characters)"
+        )
         return text + (" or None" if self.allow_none else "")
 
 
