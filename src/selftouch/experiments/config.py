@@ -12,6 +12,7 @@ experiments) are in ``experiments.study``.
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -81,6 +82,21 @@ PAPER_STRATEGIES = ("rmb", "rgb", "dgb-15x15", "dgb-32x32", "rgb-do", "dgb-do")
 _NAME_PATTERN = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.@\-]*")
 #: The longest name (a directory-name component, well within the usual 255-byte limit).
 NAME_MAX_LENGTH = 200
+
+
+def _joined_name(stem: str, tags: list[str]) -> str:
+    """``stem@tag1@tag2...``; past NAME_MAX_LENGTH the tags that do not fit become ``@more-<hash>``."""
+    full = stem + "".join(f"@{tag}" for tag in tags)
+    if len(full) <= NAME_MAX_LENGTH:
+        return full
+    digest = hashlib.sha256(full.encode("utf-8")).hexdigest()[:10]
+    tail = f"@more-{digest}"
+    name = stem
+    for tag in tags:
+        if len(name) + 1 + len(tag) + len(tail) > NAME_MAX_LENGTH:
+            break
+        name += f"@{tag}"
+    return name + tail
 
 
 @dataclass(frozen=True)
@@ -502,7 +518,9 @@ class ExperimentConfig:
         """The experiment name used for its results directory (label, or task, strategy, variant)."""
         if self.label is not None:
             return self.label
-        return f"{self.task_name}__{self.strategy}{self.variant}"
+        from selftouch.experiments.variants import variant_tags
+
+        return _joined_name(f"{self.task_name}__{self.strategy}", variant_tags(self))
 
     @property
     def checkpoints(self) -> tuple[int, ...]:

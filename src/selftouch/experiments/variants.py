@@ -27,8 +27,8 @@ __all__ = ["resolve_strategy", "variant_tags", "task_version", "hashed_data", "c
 
 
 def _number(value: float) -> str:
-    """A compact number for names: 0.05 -> '0.05', 1.0 -> '1'."""
-    return f"{value:g}"
+    """A compact number for names: 0.05 -> '0.05', 1.0 -> '1', 1e6 -> '1e06' (no '+')."""
+    return f"{value:g}".replace("e+", "e")
 
 
 def variant_tags(config: ExperimentConfig) -> list[str]:
