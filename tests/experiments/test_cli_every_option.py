@@ -286,7 +286,13 @@ def test_an_overlong_generated_name_keeps_a_digest_of_all_its_tags():
         inverse_sigma=0.123456789,
         eps=0.333333333,
         do_trials=1000,
+        do_budget="scripts",
+        do_x0_noise=False,
+        bootstrap_until="touches",
+        bootstrap_touches=10_000,
+        bootstrap_moves=100_000,
         bootstrap_radius=1e-9,
+        collisions="all",
         motor_noise=1.23456789e-5,
     )
     a = ExperimentConfig(**common, start_jitter=1e-7)
