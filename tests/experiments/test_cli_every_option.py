@@ -302,3 +302,23 @@ def test_an_overlong_generated_name_keeps_a_digest_of_all_its_tags():
     assert a.name.startswith("right-torso-low__dgb-do-scripts@sigma0.123457")
     assert re.search(r"@more-[0-9a-f]{10}$", a.name)
     assert ExperimentConfig(strategy="rgb", motor_noise=0.0).name == "right-torso-low__rgb@motor0"
+
+
+def test_every_option_of_every_command_is_named_in_a_test():
+    """Each option of each subcommand appears, quoted, in some test (which runs it through main)."""
+    parser = cli.build_parser()
+    commands = next(
+        action.choices
+        for action in parser._actions  # noqa: SLF001 - the subparsers action
+        if getattr(action, "choices", None) and "run" in action.choices
+    )
+    tests = "\n".join(path.read_text() for path in (ROOT / "tests").rglob("*.py"))
+    untested = [
+        f"{name} {flag}"
+        for name, sub in commands.items()
+        for action in sub._actions  # noqa: SLF001
+        for flag in action.option_strings
+        if flag.startswith("--") and flag != "--help"
+        if f'"{flag}"' not in tests and f"'{flag}'" not in tests
+    ]
+    assert not untested, f"options no test names: {untested}"

@@ -48,6 +48,17 @@ def test_report_html_to_file(small_study: Path, tmp_path: Path, capsys) -> None:
     assert (small_study / "figures" / "summary.png").is_file()  # missing figures were drawn
 
 
+def test_report_redraw_draws_existing_figures_again(small_study: Path, capsys) -> None:
+    assert main(["report", str(small_study), "--format", "md"]) == 0
+    summary = small_study / "figures" / "summary.png"
+    before = summary.stat().st_mtime_ns
+    assert main(["report", str(small_study), "--format", "md"]) == 0
+    assert summary.stat().st_mtime_ns == before  # kept: it already existed
+    assert main(["report", str(small_study), "--format", "md", "--redraw"]) == 0
+    assert summary.stat().st_mtime_ns > before  # drawn again
+    capsys.readouterr()
+
+
 def test_report_json_writes_the_findings(small_study: Path, capsys) -> None:
     assert main(["report", str(small_study), "--format", "json"]) == 0
     path = Path(capsys.readouterr().out.strip())
