@@ -156,7 +156,7 @@ def _add_results_options(parser: argparse.ArgumentParser) -> None:
 
 def _cmd_check(args: argparse.Namespace) -> int:
     """``selftouch check``."""
-    from selftouch.experiments.check import check_results, format_check
+    from selftouch.experiments.check import check_results, exit_code, format_check
 
     try:
         report = check_results(args.results)
@@ -168,7 +168,7 @@ def _cmd_check(args: argparse.Namespace) -> int:
         print(f"selftouch check: error: {error}", file=sys.stderr)
         return 2
     print(format_check(report))
-    return 1 if report.damaged else 0
+    return exit_code(report)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -228,7 +228,10 @@ def build_parser() -> argparse.ArgumentParser:
         help="verify a results directory against its checksums",
         description="Verify every trial of a results directory (a study, an experiment or a trial) "
         "against the checksums in its meta.json; print complete / damaged / missing trials per "
-        "experiment. Exit status 1 when anything is damaged.",
+        "experiment; a trial must also belong where it is (its experiment's config hash, its "
+        "directory's index, its seed). Exit status: 0 every expected trial complete; 1 something "
+        "damaged (changed, copied, forged or unreadable); 3 nothing damaged but a trial missing "
+        "or unfinished (or no trial expected); 2 not a results directory.",
     )
     check.add_argument("results", type=Path, metavar="RESULTS", help="results directory")
     check.set_defaults(func=_cmd_check)

@@ -134,8 +134,19 @@ def strategy_data(name: str, overrides: Mapping[str, Any] | None = None) -> dict
     return strategy_to_dict(cfg)
 
 
-def _meta(k: int) -> dict[str, Any]:
-    return {"experiment": "x", "trial": k, "timings": {"seconds": 1.5}}
+def _meta(tdir: Path) -> dict[str, Any]:
+    """A meta.json that belongs where it is: its experiment's hash, its index, its seed."""
+    k = results_format.trial_index(tdir)
+    assert k is not None
+    record = results_format.read_experiment(tdir.parent)
+    seed = np.random.SeedSequence(record["config"]["seed"]).spawn(record["config"]["n_trials"])[k]
+    return {
+        "experiment": "x",
+        "trial": k,
+        "config_hash": record["hash"],
+        "seed": {"entropy": seed.entropy, "spawn_key": list(seed.spawn_key)},
+        "timings": {"seconds": 1.5},
+    }
 
 
 def write_experiment_files(
@@ -197,7 +208,7 @@ def write_trial(
 ) -> None:
     """A trial directory through the format's writer (meta.json last), or an unfinished one."""
     files = {
-        "config": results_format.json_bytes({"trial": 0}),
+        "config": results_format.json_bytes({"trial": results_format.trial_index(tdir)}),
         "metrics": results_format.csv_bytes(metrics[list(results_format.METRICS_COLUMNS)]),
         "tests": results_format.csv_bytes(tests[list(results_format.TESTS_COLUMNS)]),
         "dataset": results_format.npz_bytes(dataset),
@@ -205,7 +216,7 @@ def write_trial(
     if interest is not None:
         files["interest"] = results_format.npz_bytes(interest)
     if finished:
-        results_format.write_trial_files(tdir, files, _meta(0))
+        results_format.write_trial_files(tdir, files, _meta(tdir))
     else:
         tdir.mkdir(parents=True)
         results_format.atomic_write(tdir / "metrics.csv", files["metrics"])

@@ -9,10 +9,24 @@ the writer wrote. The layout (``docs/results-format.md``)::
     RESULTS/<experiment>/trial-000/config.json, metrics.csv, tests.csv, dataset.npz,
                                    [interest.npz], meta.json
 
-Every file is written to a unique temporary name in its directory, flushed and renamed into place
-(:func:`atomic_write`). A trial's ``meta.json`` is written last and lists the size and sha256 of every
-other file of the trial; a trial is *complete* only when every listed file exists with its checksum
-(:func:`verify_trial`). A damaged trial is redone on resume and skipped (with a message) by readers.
+Every file is written through one writer (:func:`atomic_file` / :func:`atomic_write`): a unique
+temporary name in its directory, created with ``O_CREAT | O_EXCL | O_NOFOLLOW`` (so a planted file or
+link is never written through), flushed, fsync'ed and renamed into place. Files get mode
+``0o666 & ~umask`` (0644 under the usual umask 022): the kernel applies the process umask when it
+creates the temporary file, so the umask is never read or changed (``os.umask`` would set it for every
+thread of the process).
+
+A trial's ``meta.json`` is written last and lists the size and sha256 of every other file of the
+trial; a trial is *complete* only when every listed file exists with its checksum and the trial
+proves it belongs where it is: its config hash is its experiment's, its index is its directory's and
+its seed is the study's derivation for that index (:func:`verify_trial`). A damaged trial is redone on
+resume and skipped (with a message) by readers.
+
+Every file is read only if it is a regular file (``lstat``: no FIFO, device or symbolic link) of at
+most the bound of its kind (:data:`MAX_META_BYTES`, :data:`MAX_RECORD_BYTES`,
+:data:`MAX_DATA_BYTES`), compared before reading; JSON may nest at most :data:`MAX_JSON_DEPTH` deep
+and may not repeat a key. A file that breaks these rules is unreadable (:class:`ResultsError`): its
+trial is damaged.
 """
 
 from __future__ import annotations
@@ -24,11 +38,13 @@ import json
 import math
 import os
 import re
-import tempfile
-from collections.abc import Mapping
+import secrets
+import shutil
+import stat
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal
+from typing import IO, Any, Literal
 
 import numpy as np
 import pandas as pd
@@ -48,7 +64,17 @@ __all__ = [
     "ResultsConflictError",
     "ResultsLockedError",
     "TrialCheck",
+    "TrialExpectation",
+    "MAX_META_BYTES",
+    "MAX_RECORD_BYTES",
+    "MAX_DATA_BYTES",
+    "MAX_JSON_DEPTH",
+    "EXPERIMENT_NAME_RE",
+    "atomic_file",
     "atomic_write",
+    "open_regular",
+    "read_bounded",
+    "experiment_expectation",
     "json_bytes",
     "csv_bytes",
     "npz_bytes",
@@ -147,6 +173,21 @@ INTEREST_ARRAYS = ("iterations", "maps", "low", "high")
 
 _TRIAL_RE = re.compile(r"^trial-(\d{3,})$")
 
+#: The largest ``meta.json`` read (1 MiB; one is about 2 KiB).
+MAX_META_BYTES = 1 << 20
+#: The largest other JSON record read: ``study.json``, ``experiment.json``, ``space.json``, a
+#: trial's ``config.json`` (64 MiB; the paper's study.json is about 100 KiB).
+MAX_RECORD_BYTES = 64 << 20
+#: The largest CSV table or ``.npz`` archive read (8 GiB; a trial of the largest allowed budget,
+#: 10 million iterations of about 120 bytes, writes about 1.2 GiB).
+MAX_DATA_BYTES = 8 << 30
+#: The deepest nesting of a JSON record (ours nest at most 6 deep).
+MAX_JSON_DEPTH = 32
+#: The largest ``n_trials`` an experiment record may ask for (``config.MAX_TRIALS``).
+MAX_RECORD_TRIALS = 10_000
+#: An experiment's directory name as ``study.json`` lists it: one path component, no '..'.
+EXPERIMENT_NAME_RE = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.@-]{0,254}")
+
 
 class ResultsError(Exception):
     """A results file or directory cannot be read or written (the message is one line)."""
@@ -163,13 +204,34 @@ class ResultsLockedError(ResultsError):
 # ------------------------------------------------------------------------------------ writing
 
 
-def atomic_write(path: str | Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` atomically (a unique temporary file in the same directory)."""
+_O_NOFOLLOW = getattr(os, "O_NOFOLLOW", 0)
+_O_CLOEXEC = getattr(os, "O_CLOEXEC", 0)
+_O_NONBLOCK = getattr(os, "O_NONBLOCK", 0)
+
+
+@contextlib.contextmanager
+def atomic_file(path: str | Path) -> Iterator[IO[bytes]]:
+    """A binary file whose content replaces ``path`` atomically when the block ends without error.
+
+    The content goes to a new file of a unique name beside ``path`` (``.<name>.<16 hex>.tmp``),
+    created with ``O_CREAT | O_EXCL | O_NOFOLLOW`` and mode ``0o666`` masked by the umask; it is
+    flushed, fsync'ed and renamed onto ``path`` (a rename replaces a link at ``path`` itself, never
+    its target). On an error the temporary file is removed and ``path`` is left as it was.
+    """
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | _O_NOFOLLOW | _O_CLOEXEC
+    for _ in range(100):
+        tmp = path.with_name(f".{path.name}.{secrets.token_hex(8)}.tmp")
+        try:
+            fd = os.open(tmp, flags, 0o666)
+            break
+        except FileExistsError:
+            continue
+    else:  # pragma: no cover - 100 collisions of 64 random bits
+        raise FileExistsError(f"no free temporary name beside {path}")
     try:
         with os.fdopen(fd, "wb") as handle:
-            handle.write(data)
+            yield handle
             handle.flush()
             os.fsync(handle.fileno())
         os.replace(tmp, path)
@@ -177,6 +239,12 @@ def atomic_write(path: str | Path, data: bytes) -> None:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
         raise
+
+
+def atomic_write(path: str | Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` atomically (through :func:`atomic_file`)."""
+    with atomic_file(path) as handle:
+        handle.write(data)
 
 
 def _clean_json(value: Any) -> Any:
@@ -232,7 +300,7 @@ def trial_dirs(experiment_dir: str | Path) -> list[Path]:
     directory = Path(experiment_dir)
     if not directory.is_dir():
         return []
-    found = [(trial_index(p), p) for p in directory.iterdir() if p.is_dir()]
+    found = [(trial_index(p), p) for p in directory.iterdir() if p.is_dir() or p.is_symlink()]
     return [p for i, p in sorted((i, p) for i, p in found if i is not None)]
 
 
@@ -249,10 +317,14 @@ def write_trial_files(
     missing = set(REQUIRED_TRIAL_FILES) - set(files)
     if unknown or missing or "meta" in files:
         raise ValueError(f"write_trial_files: bad roles (unknown {unknown}, missing {missing}).")
+    if directory.is_symlink():  # never write through a link planted as a trial directory
+        directory.unlink()
     if directory.exists():
         for child in directory.iterdir():
-            if child.is_file() or child.is_symlink():
+            if child.is_symlink() or not child.is_dir():
                 child.unlink()
+            else:  # nothing of a trial is a directory
+                shutil.rmtree(child)
     directory.mkdir(parents=True, exist_ok=True)
     listed: dict[str, dict[str, Any]] = {}
     for role, data in files.items():
@@ -300,15 +372,151 @@ class TrialCheck:
         return f"{self.directory}: {self.status} ({'; '.join(self.problems)})"
 
 
-def verify_trial(directory: str | Path) -> TrialCheck:
-    """Check a trial directory against the checksums its ``meta.json`` lists."""
+@dataclass(frozen=True)
+class TrialExpectation:
+    """What a trial of an experiment must record to belong to it.
+
+    Args:
+        config_hash: the experiment's config hash (``experiment.json``'s ``hash``).
+        n_trials: the experiment's number of trials; seed: its root seed (trial ``i``'s seed is
+            ``SeedSequence(seed).spawn(n_trials)[i]``: entropy ``seed``, spawn key ``(i,)``).
+    """
+
+    config_hash: str
+    n_trials: int
+    seed: int
+
+
+def _record_int(value: Any, name: str, low: int, high: int | None) -> int:
+    """An integer field of a record within [low, high]; ResultsError otherwise."""
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ResultsError(f"its {name} is {value!r}, not an integer")
+    if value < low or (high is not None and value > high):
+        top = "" if high is None else f" and {high}"
+        raise ResultsError(f"its {name} {value} is not between {low}{top}")
+    return value
+
+
+def expectation_of(record: Mapping[str, Any]) -> TrialExpectation:
+    """The :class:`TrialExpectation` of an ``experiment.json`` record; ResultsError if malformed."""
+    config = record.get("config")
+    digest = record.get("hash")
+    if not isinstance(config, Mapping) or not isinstance(digest, str):
+        raise ResultsError("it lacks a hash or a config table")
+    return TrialExpectation(
+        config_hash=digest,
+        n_trials=_record_int(config.get("n_trials"), "n_trials", 1, MAX_RECORD_TRIALS),
+        seed=_record_int(config.get("seed"), "seed", 0, None),
+    )
+
+
+def experiment_expectation(experiment_dir: str | Path) -> TrialExpectation | None:
+    """What the trials of an experiment directory must record; None without a readable record."""
+    try:
+        return expectation_of(read_experiment(experiment_dir))
+    except ResultsError:
+        return None
+
+
+def _seed_record(seed: int, trial: int) -> dict[str, Any]:
+    """``meta.json``'s seed of trial ``trial`` of an experiment of root seed ``seed``."""
+    child = np.random.SeedSequence(seed, spawn_key=(trial,))  # = SeedSequence(seed).spawn(n)[trial]
+    return {"entropy": child.entropy, "spawn_key": list(child.spawn_key)}
+
+
+def _belonging(
+    directory: Path, meta: Mapping[str, Any], expected: TrialExpectation | None
+) -> list[str]:
+    """Why the trial in ``directory`` (its ``meta.json``) is not trial ``NNN`` of its experiment."""
+    problems: list[str] = []
+    index = trial_index(directory)
+    recorded = meta.get("trial")
+    if index is not None and recorded != index:
+        problems.append(
+            f"meta.json is of trial {recorded!r}, the directory is {directory.name} (a copied trial)"
+        )
+    if expected is None:
+        return problems
+    digest = meta.get("config_hash")
+    if digest != expected.config_hash:
+        shown = str(digest)[:16] if isinstance(digest, str) else repr(digest)
+        problems.append(
+            f"meta.json's config hash {shown!r} is not its experiment's "
+            f"({expected.config_hash[:12]}): a trial of another experiment or a forged one"
+        )
+    if index is not None and index >= expected.n_trials:
+        problems.append(f"trial {index} is beyond the experiment's {expected.n_trials} trials")
+    elif index is not None and meta.get("seed") != _seed_record(expected.seed, index):
+        problems.append(
+            f"meta.json's seed is not trial {index}'s (SeedSequence({expected.seed})"
+            f".spawn({expected.n_trials})[{index}])"
+        )
+    return problems
+
+
+def _file_problem(path: Path, record: Mapping[str, Any]) -> str | None:
+    """Why the trial file ``path`` does not match its ``meta.json`` record (None when it does)."""
+    name = path.name
+    size = record.get("size")
+    try:
+        info = os.lstat(path)
+    except FileNotFoundError:
+        return f"{name} is missing"
+    except OSError as error:
+        return f"{name} cannot be read ({error.strerror or error})"
+    if not stat.S_ISREG(info.st_mode):
+        return f"{name} is {_kind(info.st_mode)}, not a regular file"
+    if isinstance(size, bool) or not isinstance(size, int) or not 0 <= size <= MAX_DATA_BYTES:
+        return f"meta.json's size of {name} is {size!r}, not a size up to {MAX_DATA_BYTES} bytes"
+    if info.st_size != size:
+        return f"{name} has {info.st_size} bytes, meta.json says {size}"
+    digest = hashlib.sha256()
+    try:
+        with open_regular(path, MAX_DATA_BYTES) as handle:
+            while chunk := handle.read(1 << 20):
+                digest.update(chunk)
+    except (OSError, ResultsError) as error:
+        return f"{name} cannot be read ({error})"
+    if digest.hexdigest() != record.get("sha256"):
+        return f"{name} does not match its sha256 in meta.json"
+    return None
+
+
+def _config_problems(directory: Path, meta: Mapping[str, Any]) -> list[str]:
+    """Whether the trial's ``config.json`` names the same trial and seed as its ``meta.json``."""
+    try:
+        config = read_json(directory / TRIAL_FILES["config"], MAX_RECORD_BYTES)
+    except ResultsError as error:
+        return [str(error)]
+    if not isinstance(config, dict):
+        return ["config.json is not a table"]
+    problems = []
+    for key in ("trial", "seed"):
+        if key in config and config[key] != meta.get(key):
+            problems.append(f"config.json's {key} {config[key]!r} is not meta.json's")
+    return problems
+
+
+def verify_trial(
+    directory: str | Path, expected: TrialExpectation | None | Literal["read"] = "read"
+) -> TrialCheck:
+    """Check a trial directory: its files against the checksums its ``meta.json`` lists, and that
+    it belongs where it is (config hash, trial index and seed; see :func:`_belonging`).
+
+    ``expected`` is what its experiment asks for; by default it is read from the parent's
+    ``experiment.json`` (None: check the checksums and the trial index only).
+    """
     directory = Path(directory)
+    if directory.is_symlink():
+        return TrialCheck(directory, "damaged", ("the trial directory is a symbolic link",))
+    if expected == "read":
+        expected = experiment_expectation(directory.parent)
     meta_path = directory / TRIAL_FILES["meta"]
-    if not meta_path.exists():
+    if not os.path.lexists(meta_path):
         return TrialCheck(directory, "incomplete", ("no meta.json (the trial never finished)",))
     try:
-        meta = json.loads(meta_path.read_bytes().decode("utf-8"))
-    except (OSError, ValueError) as error:
+        meta = read_json(meta_path, MAX_META_BYTES)
+    except ResultsError as error:
         return TrialCheck(directory, "damaged", (f"meta.json unreadable: {error}",))
     if not isinstance(meta, dict) or meta.get("status") != "done":
         return TrialCheck(directory, "damaged", ("meta.json has no status 'done'",))
@@ -327,19 +535,16 @@ def verify_trial(directory: str | Path) -> TrialCheck:
         if TRIAL_FILES[role] not in listed:
             problems.append(f"meta.json does not list {TRIAL_FILES[role]}")
     for name, record in sorted(listed.items()):
-        path = directory / str(name)
-        if not isinstance(record, dict) or Path(str(name)).name != name:
+        if not isinstance(record, dict) or Path(str(name)).name != name or name in ("", ".", ".."):
             problems.append(f"meta.json entry {name!r} is malformed")
             continue
-        try:
-            data = path.read_bytes()
-        except OSError:
-            problems.append(f"{name} is missing")
-            continue
-        if len(data) != record.get("size"):
-            problems.append(f"{name} has {len(data)} bytes, meta.json says {record.get('size')}")
-        elif sha256_of(data) != record.get("sha256"):
-            problems.append(f"{name} does not match its sha256 in meta.json")
+        problem = _file_problem(directory / name, record)
+        if problem is not None:
+            problems.append(problem)
+    if not problems:
+        problems.extend(_belonging(directory, meta, expected))
+        if not problems:
+            problems.extend(_config_problems(directory, meta))
     if problems:
         return TrialCheck(directory, "damaged", tuple(problems))
     return TrialCheck(directory, "complete")
@@ -348,22 +553,106 @@ def verify_trial(directory: str | Path) -> TrialCheck:
 # ----------------------------------------------------------------------------------- reading
 
 
-def read_json(path: str | Path) -> Any:
-    """Parse a JSON results file; :class:`ResultsError` names the file when it cannot."""
+def _kind(mode: int) -> str:
+    """What a non-regular file is, for a message."""
+    for test, what in (
+        (stat.S_ISLNK, "a symbolic link"),
+        (stat.S_ISFIFO, "a FIFO"),
+        (stat.S_ISCHR, "a character device"),
+        (stat.S_ISBLK, "a block device"),
+        (stat.S_ISSOCK, "a socket"),
+        (stat.S_ISDIR, "a directory"),
+    ):
+        if test(mode):
+            return what
+    return "not a regular file"
+
+
+def open_regular(path: str | Path, limit: int) -> IO[bytes]:
+    """Open ``path`` for reading if it is a regular file (not a link, FIFO or device) of at most
+    ``limit`` bytes, checked before a byte is read; :class:`ResultsError` otherwise."""
     path = Path(path)
     try:
-        return json.loads(path.read_bytes().decode("utf-8"))
+        before = os.lstat(path)
+        if not stat.S_ISREG(before.st_mode):
+            raise ResultsError(f"{path} is {_kind(before.st_mode)}, not a regular file.")
+        fd = os.open(path, os.O_RDONLY | _O_NOFOLLOW | _O_NONBLOCK | _O_CLOEXEC)
     except FileNotFoundError:
         raise ResultsError(f"{path} does not exist.") from None
-    except (OSError, UnicodeDecodeError, ValueError) as error:
+    except OSError as error:
+        raise ResultsError(f"{path} cannot be read ({error.strerror or error}).") from None
+    info = os.fstat(fd)
+    if not stat.S_ISREG(info.st_mode) or (info.st_dev, info.st_ino) != (
+        before.st_dev,
+        before.st_ino,
+    ):
+        os.close(fd)
+        raise ResultsError(f"{path} changed while it was opened; it is not a regular file.")
+    if info.st_size > limit:
+        os.close(fd)
+        raise ResultsError(
+            f"{path} has {info.st_size} bytes, more than the {limit} bytes a file of its kind may "
+            f"have."
+        )
+    os.set_blocking(fd, True)
+    return os.fdopen(fd, "rb")
+
+
+def read_bounded(path: str | Path, limit: int) -> bytes:
+    """The bytes of a regular file of at most ``limit`` bytes (:func:`open_regular`)."""
+    with open_regular(path, limit) as handle:
+        try:
+            data = handle.read(limit + 1)
+        except OSError as error:
+            raise ResultsError(f"{path} cannot be read ({error.strerror or error}).") from None
+    if len(data) > limit:
+        raise ResultsError(f"{path} grew past the {limit} bytes a file of its kind may have.")
+    return data
+
+
+def _no_duplicates(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    """A JSON object's pairs as a dict; a repeated key is an error."""
+    out: dict[str, Any] = {}
+    for key, value in pairs:
+        if key in out:
+            raise ValueError(f"the key {key!r} is repeated")
+        out[key] = value
+    return out
+
+
+def _depth(value: Any) -> int:
+    """How deep lists and tables nest in parsed JSON (iteratively: no recursion limit)."""
+    deepest, stack = 0, [(value, 1)]
+    while stack:
+        item, depth = stack.pop()
+        if isinstance(item, dict | list):
+            deepest = max(deepest, depth)
+            if depth <= MAX_JSON_DEPTH:
+                children = item.values() if isinstance(item, dict) else item
+                stack.extend((child, depth + 1) for child in children)
+    return deepest
+
+
+def read_json(path: str | Path, limit: int = MAX_RECORD_BYTES) -> Any:
+    """Parse a JSON results file of at most ``limit`` bytes, nesting at most
+    :data:`MAX_JSON_DEPTH` deep, without repeated keys; :class:`ResultsError` names the file."""
+    path = Path(path)
+    data = read_bounded(path, limit)
+    try:
+        value = json.loads(data.decode("utf-8"), object_pairs_hook=_no_duplicates)
+    except RecursionError:
+        raise ResultsError(f"{path} nests deeper than {MAX_JSON_DEPTH} levels.") from None
+    except (UnicodeDecodeError, ValueError) as error:
         raise ResultsError(f"{path} is not readable JSON ({error}).") from None
+    if _depth(value) > MAX_JSON_DEPTH:
+        raise ResultsError(f"{path} nests deeper than {MAX_JSON_DEPTH} levels.")
+    return value
 
 
 def _read_csv(path: Path, columns: tuple[str, ...]) -> pd.DataFrame:
     try:
-        frame = pd.read_csv(path)
-    except FileNotFoundError:
-        raise ResultsError(f"{path} does not exist.") from None
+        with open_regular(path, MAX_DATA_BYTES) as handle:
+            frame = pd.read_csv(handle)
     except (OSError, ValueError, pd.errors.ParserError) as error:
         raise ResultsError(f"{path} is not a readable CSV file ({error}).") from None
     if tuple(frame.columns) != columns:
@@ -375,10 +664,11 @@ def _read_csv(path: Path, columns: tuple[str, ...]) -> pd.DataFrame:
 
 def _read_npz(path: Path, names: tuple[str, ...]) -> dict[str, np.ndarray]:
     try:
-        with np.load(path, allow_pickle=False) as data:
+        with (
+            open_regular(path, MAX_DATA_BYTES) as handle,
+            np.load(handle, allow_pickle=False) as data,
+        ):
             arrays = {name: np.asarray(data[name]) for name in data.files}
-    except FileNotFoundError:
-        raise ResultsError(f"{path} does not exist.") from None
     except (OSError, ValueError, KeyError) as error:
         raise ResultsError(f"{path} is not a readable .npz file ({error}).") from None
     except Exception as error:  # zipfile.BadZipFile and relatives of a truncated archive
@@ -391,7 +681,10 @@ def _read_npz(path: Path, names: tuple[str, ...]) -> dict[str, np.ndarray]:
 
 def read_meta(directory: str | Path) -> dict[str, Any]:
     """A trial's ``meta.json``."""
-    return dict(read_json(Path(directory) / TRIAL_FILES["meta"]))
+    data = read_json(Path(directory) / TRIAL_FILES["meta"], MAX_META_BYTES)
+    if not isinstance(data, dict):
+        raise ResultsError(f"{Path(directory) / TRIAL_FILES['meta']} is not a table.")
+    return data
 
 
 def read_metrics(directory: str | Path) -> pd.DataFrame:
@@ -435,7 +728,8 @@ def read_choices(directory: str | Path) -> pd.DataFrame | None:
     if not path.exists():
         return None
     try:
-        frame = pd.read_csv(path)
+        with open_regular(path, MAX_DATA_BYTES) as handle:
+            frame = pd.read_csv(handle)
     except (OSError, ValueError, pd.errors.ParserError) as error:
         raise ResultsError(f"{path} is not a readable CSV file ({error}).") from None
     if "iteration" not in frame.columns or "module" not in frame.columns:
@@ -445,15 +739,23 @@ def read_choices(directory: str | Path) -> pd.DataFrame | None:
 
 def read_experiment(directory: str | Path) -> dict[str, Any]:
     """An experiment's ``experiment.json``: name, hash, config, strategy (resolved)."""
-    data = read_json(Path(directory) / EXPERIMENT_FILE)
+    path = Path(directory) / EXPERIMENT_FILE
+    data = read_json(path)
     if not isinstance(data, dict) or not {"name", "hash", "config"} <= set(data):
-        raise ResultsError(f"{Path(directory) / EXPERIMENT_FILE} lacks name, hash or config.")
+        raise ResultsError(f"{path} lacks name, hash or config.")
+    try:
+        expectation_of(data)  # n_trials and seed are integers in range, the hash a string
+    except ResultsError as error:
+        raise ResultsError(f"{path}: {error}.") from None
     return data
 
 
 def read_space(directory: str | Path) -> dict[str, Any]:
     """An experiment's ``space.json`` (goal space, taxel box, projection, joints)."""
-    return dict(read_json(Path(directory) / SPACE_FILE))
+    data = read_json(Path(directory) / SPACE_FILE)
+    if not isinstance(data, dict):
+        raise ResultsError(f"{Path(directory) / SPACE_FILE} is not a table.")
+    return data
 
 
 def read_taxels(directory: str | Path) -> pd.DataFrame:
@@ -468,7 +770,18 @@ def read_module_taxels(directory: str | Path) -> pd.DataFrame:
 
 def read_study(directory: str | Path) -> dict[str, Any]:
     """A study's ``study.json``: name, experiments, hash, config."""
-    data = read_json(Path(directory) / STUDY_FILE)
+    path = Path(directory) / STUDY_FILE
+    data = read_json(path)
     if not isinstance(data, dict) or not {"name", "experiments", "hash"} <= set(data):
-        raise ResultsError(f"{Path(directory) / STUDY_FILE} lacks name, experiments or hash.")
+        raise ResultsError(f"{path} lacks name, experiments or hash.")
+    names = data["experiments"]
+    if not isinstance(names, list):
+        raise ResultsError(f"{path}: 'experiments' is not a list of names.")
+    for name in names:
+        if not isinstance(name, str) or not EXPERIMENT_NAME_RE.fullmatch(name):
+            raise ResultsError(
+                f"{path}: the experiment {name!r} is not a directory name inside the results "
+                f"directory (one path component of letters, digits, '_', '.', '@', '-'; no '..', "
+                f"'/' or absolute path)."
+            )
     return data

@@ -29,6 +29,7 @@ from selftouch.experiments.results import (
     TAXELS_FILE,
     ResultsConflictError,
     TrialCheck,
+    TrialExpectation,
     atomic_write,
     csv_bytes,
     json_bytes,
@@ -47,6 +48,7 @@ __all__ = [
     "default_results_dir",
     "study_trials",
     "TrialState",
+    "expectation",
     "provenance",
 ]
 
@@ -354,7 +356,12 @@ def study_trials(study: StudyConfig, out: str | Path) -> list[TrialState]:
     """Every trial of ``study`` with the state of its directory under ``out``."""
     out = Path(out)
     return [
-        TrialState(e, t, verify_trial(trial_dir(out / e.name, t)))
+        TrialState(e, t, verify_trial(trial_dir(out / e.name, t), expectation(e)))
         for e in study.experiments
         for t in range(e.n_trials)
     ]
+
+
+def expectation(config: ExperimentConfig) -> TrialExpectation:
+    """What every trial of ``config`` must record in its ``meta.json`` to belong to it."""
+    return TrialExpectation(config_hash(config), config.n_trials, config.seed)

@@ -74,10 +74,11 @@ def read_trials(
 ) -> list[tuple[str, Frames]]:
     """(name, files) of every complete trial; the others go to ``skipped``, one line each."""
     trials = []
+    expected = results_format.experiment_expectation(experiment_dir)
     for trial_path in results_format.trial_dirs(experiment_dir):
         if only is not None and trial_path.name != only:
             continue
-        check = results_format.verify_trial(trial_path)
+        check = results_format.verify_trial(trial_path, expected)
         if check.status == "complete":
             try:
                 files = read(trial_path)
