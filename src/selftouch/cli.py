@@ -152,6 +152,12 @@ def _add_results_options(parser: argparse.ArgumentParser) -> None:
         help="replace an unreadable or different study/experiment already in --out (its trials "
         "are deleted) instead of refusing",
     )
+    group.add_argument(
+        "--allow-version-mix",
+        action="store_true",
+        help="resume results written by another selftouch or MuJoCo version (refused by "
+        "default; meta.json keeps each trial's versions and the report lists them)",
+    )
 
 
 def _cmd_check(args: argparse.Namespace) -> int:

@@ -132,6 +132,7 @@ def execute(args: argparse.Namespace, parser: argparse.ArgumentParser, study: An
                 scheduler=scheduler,
                 progress=not args.quiet,
                 force_new=getattr(args, "force_new", False),
+                allow_version_mix=getattr(args, "allow_version_mix", False),
             )
         finally:
             if scheduler is not None:

@@ -131,17 +131,31 @@ def test_readers_name_the_file_of_a_damaged_trial(finished, tmp_path):
         read_tests(trial)
 
 
-def test_unreadable_records_are_refused_never_rewritten(finished, tmp_path):
+def test_unreadable_records_of_this_study_are_rewritten_others_refused(finished, tmp_path):
+    """A damaged study.json / experiment.json never blocks a resume when the directory proves it
+    is this study's (only its experiments; every trial with its config hash); else refused."""
     import shutil
 
     config, pristine = finished
     out = tmp_path / "res"
     shutil.copytree(pristine, out)
+    before = files_of(out / config.name)
     (out / "study.json").write_text("garbage{")
+    (out / config.name / "experiment.json").write_text("[]")
+    run_experiment(config, out, progress=False)
+    assert files_of(out / config.name) == before
+    assert json.loads((out / "study.json").read_text())["hash"]
+    # a directory that also holds something else is not provably this study's: refused
+    (out / "study.json").write_text("garbage{")
+    (out / "unrelated").mkdir()
     with pytest.raises(ResultsConflictError, match="not a readable study record.*--force-new"):
         run_experiment(config, out, progress=False)
     assert (out / "study.json").read_text() == "garbage{"
     (out / "study.json").unlink()
+    # an experiment.json beside a trial of another experiment: refused, never rewritten
+    meta_path = out / config.name / "trial-000" / "meta.json"
+    meta = json.loads(meta_path.read_text())
+    meta_path.write_text(json.dumps({**meta, "config_hash": "0" * 64}))
     (out / config.name / "experiment.json").write_text("[]")
     with pytest.raises(ResultsConflictError, match="not a readable experiment record"):
         run_experiment(config, out, progress=False)

@@ -31,23 +31,23 @@ trial is damaged.
 
 from __future__ import annotations
 
-import contextlib
 import hashlib
 import io
 import json
 import math
 import os
 import re
-import secrets
 import shutil
 import stat
-from collections.abc import Iterator, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any, Literal
 
 import numpy as np
 import pandas as pd
+
+from selftouch.atomic import atomic_file, atomic_write
 
 __all__ = [
     "FORMAT_VERSION",
@@ -207,44 +207,6 @@ class ResultsLockedError(ResultsError):
 _O_NOFOLLOW = getattr(os, "O_NOFOLLOW", 0)
 _O_CLOEXEC = getattr(os, "O_CLOEXEC", 0)
 _O_NONBLOCK = getattr(os, "O_NONBLOCK", 0)
-
-
-@contextlib.contextmanager
-def atomic_file(path: str | Path) -> Iterator[IO[bytes]]:
-    """A binary file whose content replaces ``path`` atomically when the block ends without error.
-
-    The content goes to a new file of a unique name beside ``path`` (``.<name>.<16 hex>.tmp``),
-    created with ``O_CREAT | O_EXCL | O_NOFOLLOW`` and mode ``0o666`` masked by the umask; it is
-    flushed, fsync'ed and renamed onto ``path`` (a rename replaces a link at ``path`` itself, never
-    its target). On an error the temporary file is removed and ``path`` is left as it was.
-    """
-    path = Path(path)
-    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | _O_NOFOLLOW | _O_CLOEXEC
-    for _ in range(100):
-        tmp = path.with_name(f".{path.name}.{secrets.token_hex(8)}.tmp")
-        try:
-            fd = os.open(tmp, flags, 0o666)
-            break
-        except FileExistsError:
-            continue
-    else:  # pragma: no cover - 100 collisions of 64 random bits
-        raise FileExistsError(f"no free temporary name beside {path}")
-    try:
-        with os.fdopen(fd, "wb") as handle:
-            yield handle
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
-
-
-def atomic_write(path: str | Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` atomically (through :func:`atomic_file`)."""
-    with atomic_file(path) as handle:
-        handle.write(data)
 
 
 def _clean_json(value: Any) -> Any:

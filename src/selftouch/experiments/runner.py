@@ -130,11 +130,13 @@ def run_study(
     scheduler: str | DaskScheduler | None = None,
     progress: bool = True,
     force_new: bool = False,
+    allow_version_mix: bool = False,
 ) -> Path:
     """Run every unfinished or damaged trial of ``study`` into ``out``; return the directory.
 
     A scheduler address is contacted first (``parallel.connect``), so that an unreachable one
-    leaves nothing behind.
+    leaves nothing behind. A directory written by another selftouch or MuJoCo version is refused
+    (:class:`ResultsConflictError`) unless ``allow_version_mix``.
     """
     from selftouch.experiments.parallel import connect, iter_trials
 
@@ -148,7 +150,7 @@ def run_study(
     out = Path(default_results_dir(study) if out is None else out)
     out.mkdir(parents=True, exist_ok=True)
     with results_lock(out):
-        prepare_study_dir(study, out, force_new=force_new)
+        prepare_study_dir(study, out, force_new=force_new, allow_version_mix=allow_version_mix)
         states = study_trials(study, out)
         tasks: list[tuple[ExperimentConfig, int]] = []
         redo: list[str] = []
@@ -203,6 +205,7 @@ def run_experiment(
     scheduler: str | DaskScheduler | None = None,
     progress: bool = True,
     force_new: bool = False,
+    allow_version_mix: bool = False,
 ) -> Path:
     """Run one experiment as a one-experiment study named after it; return the results directory."""
     study = StudyConfig(name=config.name, experiments=(config,))
@@ -213,4 +216,5 @@ def run_experiment(
         scheduler=scheduler,
         progress=progress,
         force_new=force_new,
+        allow_version_mix=allow_version_mix,
     )

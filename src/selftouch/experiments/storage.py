@@ -9,6 +9,7 @@ covers every parameter that changes a result), so results are never filed under 
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import subprocess
 from dataclasses import dataclass
@@ -22,19 +23,25 @@ import pandas as pd
 from selftouch.experiments.config import ExperimentConfig
 from selftouch.experiments.results import (
     EXPERIMENT_FILE,
+    LOCK_FILE,
     MODULE_TAXELS_FILE,
     SPACE_FILE,
     STUDY_FILE,
     TAXELS_COLUMNS,
     TAXELS_FILE,
     ResultsConflictError,
+    ResultsError,
     TrialCheck,
     TrialExpectation,
     atomic_write,
     csv_bytes,
     json_bytes,
     npz_bytes,
+    read_experiment,
+    read_json,
+    read_meta,
     trial_dir,
+    trial_dirs,
     verify_trial,
     write_trial_files,
 )
@@ -49,6 +56,8 @@ __all__ = [
     "study_trials",
     "TrialState",
     "expectation",
+    "only_ours",
+    "running_versions",
     "provenance",
 ]
 
@@ -151,12 +160,15 @@ def write_trial(result: TrialResult, directory: str | Path) -> Path:
 
 
 def _read_existing(path: Path, what: str) -> dict[str, Any] | None:
-    """An existing JSON record, None if absent; a one-line error if unreadable."""
-    if not path.exists():
+    """An existing JSON record, None if absent; a one-line error if unreadable (also when it is
+    not a regular file or is too large: it is never read without bounds)."""
+    if not os.path.lexists(path):
         return None
     try:
-        data = json.loads(path.read_bytes().decode("utf-8"))
-    except (OSError, UnicodeDecodeError, ValueError):
+        data = read_json(path)
+        if what == "experiment":
+            data = read_experiment(path.parent)
+    except ResultsError:
         data = None
     if not isinstance(data, dict) or "hash" not in data:
         raise ResultsConflictError(
@@ -170,14 +182,30 @@ def _experiment_files(config: ExperimentConfig, directory: Path, *, force_new: b
     """Write (or check) ``experiment.json``, ``taxels.csv`` and ``space.json`` of an experiment."""
     digest = config_hash(config)
     record = directory / EXPERIMENT_FILE
+    data = hashed_data(config)
+    record_bytes = json_bytes(
+        {
+            "name": config.name,
+            "hash": digest,
+            "config": data["config"],
+            "strategy": data["strategy"],
+            "task_version": data["task_version"],
+        }
+    )
     try:
         old = _read_existing(record, "experiment")
     except ResultsConflictError:
-        if not force_new:
+        if _trials_belong(directory, digest):  # a damaged record of this very experiment
+            _remove(record)
+            old = None
+        elif not force_new:
             raise
-        old = None
-        shutil.rmtree(directory)
+        else:
+            old = None
+            shutil.rmtree(directory)
     if old is not None and old.get("hash") == digest and _files_present(directory):
+        if record.read_bytes() != record_bytes:  # e.g. an edited n_trials: rewrite it
+            atomic_write(record, record_bytes)
         return  # resuming: the experiment's files are already there
     if old is not None and old.get("hash") != digest:
         if not force_new:
@@ -192,19 +220,31 @@ def _experiment_files(config: ExperimentConfig, directory: Path, *, force_new: b
         _whole_body_files(config, directory)
     else:
         _task_files(config, directory)
-    data = hashed_data(config)
-    atomic_write(
-        record,
-        json_bytes(
-            {
-                "name": config.name,
-                "hash": digest,
-                "config": data["config"],
-                "strategy": data["strategy"],
-                "task_version": data["task_version"],
-            }
-        ),
-    )
+    atomic_write(record, record_bytes)
+
+
+def _remove(path: Path) -> None:
+    """Remove a file, link, FIFO or directory at ``path`` (a damaged record)."""
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path)
+    elif os.path.lexists(path):
+        path.unlink()
+
+
+def _trials_belong(directory: Path, digest: str) -> bool:
+    """Whether every trial of ``directory`` whose ``meta.json`` is readable names config hash
+    ``digest`` (so an unreadable ``experiment.json`` there can be rewritten: no trial of another
+    experiment is lost)."""
+    if not directory.is_dir() or directory.is_symlink():
+        return False
+    for trial in trial_dirs(directory):
+        try:
+            meta = read_meta(trial)
+        except ResultsError:
+            continue  # damaged: redone anyway
+        if meta.get("config_hash") != digest:
+            return False
+    return True
 
 
 def _files_present(directory: Path) -> bool:
@@ -297,8 +337,15 @@ def default_results_dir(study: StudyConfig, root: str | Path = "results") -> Pat
     return Path(root) / f"{study.name}-{study.hash[:8]}"
 
 
-def prepare_study_dir(study: StudyConfig, out: str | Path, *, force_new: bool = False) -> Path:
-    """Create ``out`` with ``study.json`` and every experiment's files; refuse a different study."""
+def prepare_study_dir(
+    study: StudyConfig,
+    out: str | Path,
+    *,
+    force_new: bool = False,
+    allow_version_mix: bool = False,
+) -> Path:
+    """Create ``out`` with ``study.json`` and every experiment's files; refuse a different study,
+    and a study written by another selftouch or MuJoCo version unless ``allow_version_mix``."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     study_file = out / STUDY_FILE
@@ -306,9 +353,13 @@ def prepare_study_dir(study: StudyConfig, out: str | Path, *, force_new: bool = 
     try:
         old = _read_existing(study_file, "study")
     except ResultsConflictError:
-        if not force_new:
+        if only_ours(out, study):  # a damaged study.json of this very study: rewritten below
+            _remove(study_file)
+            old = None
+        elif not force_new:
             raise
-        old = None
+        else:
+            old = None
     if old is not None and old.get("hash") != study.hash:
         if not force_new:
             raise ResultsConflictError(
@@ -317,30 +368,78 @@ def prepare_study_dir(study: StudyConfig, out: str | Path, *, force_new: bool = 
                 f"--out, rerun with --force-new to replace it, or delete {out}."
             )
         old = None
+    now = running_versions()
+    mixed: list[str] = []
     if old is not None:
         created = old.get("created", created)
+        then = {"selftouch": old.get("package_version"), "mujoco": old.get("mujoco_version")}
+        differ = [k for k in now if then[k] is not None and then[k] != now[k]]
+        if differ and not allow_version_mix:
+            raise ResultsConflictError(
+                f"{out} was written by {_versions_text(then)}, this is {_versions_text(now)}: "
+                f"resuming would mix trials of two versions; rerun with --allow-version-mix to "
+                f"do it anyway (the report then lists each trial's versions), or use another --out."
+            )
+        seen = old.get("mixed_versions") or []
+        if differ or seen:
+            mixed = sorted({*map(str, seen), _versions_text(then), _versions_text(now)})
     for experiment in study.experiments:
-        _experiment_files(experiment, out / experiment.name, force_new=force_new)
-    import selftouch
+        directory = out / experiment.name
+        if directory.is_symlink():
+            raise ResultsConflictError(
+                f"{directory} is a symbolic link; an experiment directory must be a directory "
+                f"inside {out} (remove the link)."
+            )
+        _experiment_files(experiment, directory, force_new=force_new)
 
     seeds = {e.name: e.seed for e in study.experiments}
     common = set(seeds.values())
-    atomic_write(
-        study_file,
-        json_bytes(
-            {
-                "name": study.name,
-                "experiments": [e.name for e in study.experiments],
-                "seed": next(iter(common)) if len(common) == 1 else None,
-                "seeds": seeds,
-                "hash": study.hash,
-                "created": created,
-                "package_version": selftouch.__version__,
-                "config": study.to_dict(),
-            }
-        ),
-    )
+    record = {
+        "name": study.name,
+        "experiments": [e.name for e in study.experiments],
+        "seed": next(iter(common)) if len(common) == 1 else None,
+        "seeds": seeds,
+        "hash": study.hash,
+        "created": created,
+        "package_version": now["selftouch"],
+        "mujoco_version": now["mujoco"],
+        "config": study.to_dict(),
+    }
+    if mixed:
+        record["mixed_versions"] = mixed
+    atomic_write(study_file, json_bytes(record))
     return out
+
+
+def running_versions() -> dict[str, str | None]:
+    """The selftouch and MuJoCo versions of this process (what a resume must match)."""
+    from selftouch.experiments.trial import versions
+
+    found = versions()
+    return {"selftouch": found["selftouch"], "mujoco": found["mujoco"]}
+
+
+def _versions_text(versions: dict[str, Any]) -> str:
+    """``selftouch 0.6.0 (MuJoCo 3.3.0)``."""
+    return f"selftouch {versions.get('selftouch')} (MuJoCo {versions.get('mujoco') or '?'})"
+
+
+#: Entries a results directory may hold besides its experiments before its ``study.json`` exists.
+_LOCK_ENTRIES = (LOCK_FILE, LOCK_FILE + ".pid")
+
+
+def only_ours(out: Path, study: StudyConfig) -> bool:
+    """Whether ``out`` holds nothing but what a run of ``study`` writes (its experiment
+    directories, its lock, ``study.json``, figures and reports, hidden temporary files)."""
+    names = {e.name for e in study.experiments}
+    for entry in out.iterdir():
+        name = entry.name
+        if name in names or name in _LOCK_ENTRIES or name == STUDY_FILE:
+            continue
+        if name.startswith(".") and name.endswith(".tmp"):
+            continue
+        return False
+    return True
 
 
 @dataclass(frozen=True)

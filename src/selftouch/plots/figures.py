@@ -9,7 +9,6 @@ figures in :mod:`selftouch.plots.spaces`. Lengths are stored in m and shown in c
 from __future__ import annotations
 
 import contextlib
-import os
 import textwrap
 from collections.abc import Iterator, Sequence
 from pathlib import Path
@@ -22,6 +21,8 @@ from matplotlib.font_manager import FontProperties
 from matplotlib.legend import Legend
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
+
+from selftouch.atomic import atomic_file
 
 from .analysis import mean_ci
 from .data import SUBSAMPLE_SEED, all_notes, curve, final_metrics
@@ -425,15 +426,14 @@ def save_figure(
             if fmt not in ("png", "pdf"):
                 raise ValueError(f"format must be 'png' or 'pdf'; got {fmt!r}.")
             path = stem.with_name(f"{stem.name}.{fmt}")
-            tmp = path.with_name(f".{path.name}.tmp")
-            fig.savefig(
-                tmp,
-                format=fmt,
-                dpi=dpi,
-                bbox_inches="tight",
-                pad_inches=0.03,
-                metadata={"Creator": "selftouch"} if fmt == "pdf" else None,
-            )
-            os.replace(tmp, path)
+            with atomic_file(path) as handle:  # unique temporary name, never through a link
+                fig.savefig(
+                    handle,
+                    format=fmt,
+                    dpi=dpi,
+                    bbox_inches="tight",
+                    pad_inches=0.03,
+                    metadata={"Creator": "selftouch"} if fmt == "pdf" else None,
+                )
             out.append(path)
     return out

@@ -19,6 +19,8 @@ import jinja2
 import numpy as np
 import pandas as pd
 
+from selftouch.atomic import atomic_write
+
 from .analysis import BOOTSTRAP_SEED, N_RESAMPLES
 from .compare import BASIS_TEXT, COMMON_RULE, Finding, fmt_p
 from .data import all_notes
@@ -455,7 +457,5 @@ def write_report(
             plot_results(results_dir, formats=("png", "pdf"), results=r)
         text = render(report_context(r, format, out_path, fig_dir), format)
     out_path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out_path.with_name(f".{out_path.name}.tmp")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, out_path)
+    atomic_write(out_path, text.encode("utf-8"))  # unique temporary name, never through a link
     return out_path

@@ -23,6 +23,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from selftouch.atomic import atomic_file
 from selftouch.simulation.body import Body, ReachOutcome
 from selftouch.simulation.model import build_model, taxel_geom_name
 
@@ -364,5 +365,6 @@ def render_outcome(
     figure.text(0.5, 1 - 6 / (height + header), "\n".join(lines), ha="center", va="top", fontsize=7)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    figure.savefig(path, dpi=200)
+    with atomic_file(path) as handle:  # unique temporary name, never through a link
+        figure.savefig(handle, dpi=200, format=path.suffix.lstrip(".").lower() or "png")
     return path
