@@ -39,6 +39,8 @@ def _option_fields() -> dict[str, str]:
 def _parse_cells(text: str) -> tuple[int, ...]:
     """``"32x32"`` -> ``(32, 32)``."""
     try:
+        if "_" in text:
+            raise ValueError(text)
         return tuple(int(part) for part in text.lower().split("x"))
     except ValueError:
         raise argparse.ArgumentTypeError(
@@ -71,7 +73,10 @@ def _option_kwargs(field: dataclasses.Field) -> dict[str, Any]:
     if field.name == "cells":
         kwargs.update(type=_parse_cells, metavar="MxN")
     elif isinstance(constraint, Interval):
-        kwargs.update(type=constraint.kind, metavar="N" if constraint.kind is int else "X")
+        from selftouch.cli_execution import strict_float, strict_int
+
+        parse = strict_int if constraint.kind is int else strict_float
+        kwargs.update(type=parse, metavar="N" if constraint.kind is int else "X")
     elif isinstance(constraint, Options):
         values = [v for v in constraint.values if v is not None]
         if values and all(isinstance(v, bool) for v in values):
@@ -398,9 +403,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             return int(args.func(args) or 0)
     except SystemExit as exit_:
         return int(exit_.code) if isinstance(exit_.code, int) else (0 if exit_.code is None else 2)
-    except Terminated:  # SIGTERM outside a run (e.g. while drawing figures)
-        print("\nTerminated (SIGTERM).", file=sys.stderr)
-        return 143
+    except Terminated as signalled:  # SIGTERM / SIGHUP outside a run (e.g. drawing figures)
+        print(f"\n{signalled.label}.", file=sys.stderr)
+        return signalled.code
     except BrokenPipeError:  # output piped into e.g. `head`, which stopped reading
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())

@@ -7,7 +7,7 @@ input leaves no file behind. During the run, a full disk or another write error,
 workers, Ctrl-C and SIGTERM each end it with one line saying what was kept and how to resume.
 
 Exit codes: 0 done; 2 a bad option, results directory or scheduler (nothing was written); 1 the
-run failed on the way (finished trials are kept); 130 Ctrl-C; 143 SIGTERM.
+run failed on the way (finished trials are kept); 130 Ctrl-C; 143 SIGTERM; 129 SIGHUP.
 """
 
 from __future__ import annotations
@@ -17,6 +17,7 @@ import contextlib
 import errno
 import json
 import os
+import re
 import signal
 import sys
 import tempfile
@@ -25,7 +26,34 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-__all__ = ["add_execution_options", "execute", "sigterm_as_interrupt", "Terminated"]
+__all__ = [
+    "add_execution_options",
+    "execute",
+    "sigterm_as_interrupt",
+    "Terminated",
+    "HungUp",
+    "strict_int",
+    "strict_float",
+]
+
+_INT_RE = re.compile(r"[+-]?[0-9]+")
+_FLOAT_RE = re.compile(r"[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?")
+#: The longest file-name component most file systems take (bytes).
+NAME_MAX = 255
+
+
+def strict_int(text: str) -> int:
+    """An integer option: decimal digits only (``int()`` would take ``1_0`` as 10)."""
+    if not _INT_RE.fullmatch(text.strip()):
+        raise argparse.ArgumentTypeError(f"expected an integer like 10; got {text!r}")
+    return int(text)
+
+
+def strict_float(text: str) -> float:
+    """A number option: decimal notation only (``float()`` would take ``1_0`` or ``nan``)."""
+    if not _FLOAT_RE.fullmatch(text.strip()):
+        raise argparse.ArgumentTypeError(f"expected a number like 0.05; got {text!r}")
+    return float(text)
 
 
 def add_execution_options(parser: argparse.ArgumentParser) -> None:
@@ -35,7 +63,7 @@ def add_execution_options(parser: argparse.ArgumentParser) -> None:
     group = parser.add_argument_group("execution")
     group.add_argument(
         "--workers",
-        type=int,
+        type=strict_int,
         default=1,
         metavar="N",
         help="local worker processes running trials in parallel (default: 1)",
@@ -47,7 +75,7 @@ def add_execution_options(parser: argparse.ArgumentParser) -> None:
     )
     group.add_argument(
         "--scheduler-timeout",
-        type=float,
+        type=strict_float,
         default=DEFAULT_SCHEDULER_TIMEOUT,
         metavar="S",
         help=f"seconds to wait for the Dask scheduler to answer (default: "
@@ -55,7 +83,7 @@ def add_execution_options(parser: argparse.ArgumentParser) -> None:
     )
     group.add_argument(
         "--worker-timeout",
-        type=float,
+        type=strict_float,
         default=DEFAULT_WORKER_TIMEOUT,
         metavar="S",
         help=f"stop when the Dask scheduler has had no worker for S seconds (default: "
@@ -79,6 +107,12 @@ def _out_dir(text: str) -> Path:
         raise argparse.ArgumentTypeError(
             "must be a directory path; got an empty string (use --out . for the current directory)"
         )
+    for part in Path(text).parts:
+        if len(os.fsencode(part)) > NAME_MAX:
+            raise argparse.ArgumentTypeError(
+                f"the path component {part[:20]!r}... has {len(os.fsencode(part))} bytes; a file "
+                f"name may have at most {NAME_MAX}"
+            )
     return Path(text)
 
 
@@ -114,7 +148,7 @@ def execute(args: argparse.Namespace, parser: argparse.ArgumentParser, study: An
             f"Got {args.scheduler!r} instead."
         )
     out = Path(args.out) if args.out is not None else default_results_dir(study)
-    problem = _out_problem(out)
+    problem = _out_problem(out) or _foreign_problem(out, study)
     if problem is not None:
         where = "argument --out" if args.out is not None else "the default results directory"
         parser.error(f"{where}: {problem}")
@@ -145,13 +179,12 @@ def execute(args: argparse.Namespace, parser: argparse.ArgumentParser, study: An
     except OSError as error:
         parser.exit(1, f"{parser.prog}: error: {_write_failure(error, study, out)}\n")
     except KeyboardInterrupt as interrupt:
-        terminated = isinstance(interrupt, Terminated)
         print(
-            f"\n{'Terminated (SIGTERM)' if terminated else 'Interrupted'}: finished trials are "
-            f"saved in {out}; run the same command again to resume.",
+            f"\n{interrupt.label if isinstance(interrupt, Terminated) else 'Interrupted'}: "
+            f"finished trials are saved in {out}; run the same command again to resume.",
             file=sys.stderr,
         )
-        return 143 if terminated else 130
+        return interrupt.code if isinstance(interrupt, Terminated) else 130
     if not args.no_plots:
         try:
             _plot(out)
@@ -202,6 +235,22 @@ def _out_problem(out: Path) -> str | None:
             f"directory."
         )
     return None
+
+
+def _foreign_problem(out: Path, study: Any) -> str | None:
+    """Why ``out`` is a non-empty directory of something else (None when it is new, empty, a
+    results directory, or holds only what a run of ``study`` writes, e.g. after a kill)."""
+    from selftouch.experiments.results import STUDY_FILE
+    from selftouch.experiments.storage import only_ours
+
+    if not out.is_dir() or os.path.lexists(out / STUDY_FILE) or only_ours(out, study):
+        return None
+    names = sorted(p.name for p in out.iterdir())
+    shown = ", ".join(repr(n) for n in names[:3]) + (", ..." if len(names) > 3 else "")
+    return (
+        f"{str(out)!r} is a non-empty directory that is not a selftouch results directory (it "
+        f"holds {shown}); give a new or empty directory, or a results directory to resume."
+    )
 
 
 def _results_kind(directory: Path) -> str | None:
@@ -258,21 +307,37 @@ def _plot(out: Path) -> None:
 class Terminated(KeyboardInterrupt):
     """Raised in the main thread by SIGTERM, so that a run stops as on Ctrl-C (and resumes)."""
 
+    #: How the message names the signal, and the exit status (128 + its number).
+    label = "Terminated (SIGTERM)"
+    code = 143
+
+
+class HungUp(Terminated):
+    """Raised in the main thread by SIGHUP (the terminal closed): stops a run like SIGTERM."""
+
+    label = "Hung up (SIGHUP)"
+    code = 129
+
 
 def _on_sigterm(signum: int, frame: Any) -> None:
-    """SIGTERM handler: stop like Ctrl-C; a second SIGTERM ends the process at once."""
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    raise Terminated()
+    """SIGTERM / SIGHUP handler: stop like Ctrl-C; a second one ends the process at once."""
+    signal.signal(signum, signal.SIG_DFL)
+    raise HungUp() if signum == getattr(signal, "SIGHUP", None) else Terminated()
 
 
 @contextlib.contextmanager
 def sigterm_as_interrupt() -> Iterator[None]:
-    """While inside, SIGTERM raises :class:`Terminated` (a KeyboardInterrupt) in the main thread."""
+    """While inside, SIGTERM raises :class:`Terminated` and SIGHUP :class:`HungUp` (both
+    KeyboardInterrupts) in the main thread."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous = signal.signal(signal.SIGTERM, _on_sigterm)
+    signals = [signal.SIGTERM]
+    if hasattr(signal, "SIGHUP"):
+        signals.append(signal.SIGHUP)
+    previous = {signum: signal.signal(signum, _on_sigterm) for signum in signals}
     try:
         yield
     finally:
-        signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
+        for signum, handler in previous.items():
+            signal.signal(signum, signal.SIG_DFL if handler is None else handler)

@@ -55,6 +55,9 @@ COLLISIONS = ("hand", "all")
 #: Upper bounds of the trial budget (a bad value is refused before any memory is taken).
 MAX_TRIALS = 10_000
 MAX_ITERATIONS = 10_000_000
+#: The most evaluation checkpoints a trial may have (``n_iterations / eval_every``, rounded up):
+#: each evaluates every test taxel ``eval_repeats`` times and adds rows to ``tests.csv``.
+MAX_CHECKPOINTS = 10_000
 #: About how many bytes a trial keeps per iteration (goals, per-step counts, database rows).
 BYTES_PER_ITERATION = 120
 #: Fields that change the strategy's parameters (None: the preset's value).
@@ -425,6 +428,14 @@ class ExperimentConfig:
             raise ParameterError(
                 f"The 'eval_every' parameter of ExperimentConfig must be at most n_iterations "
                 f"({self.n_iterations}). Got {self.eval_every!r} instead."
+            )
+        checkpoints = -(-self.n_iterations // self.eval_every)
+        if checkpoints > MAX_CHECKPOINTS:
+            raise ParameterError(
+                f"The 'eval_every' parameter of ExperimentConfig must be at least "
+                f"{-(-self.n_iterations // MAX_CHECKPOINTS)} for n_iterations "
+                f"{self.n_iterations} (at most {MAX_CHECKPOINTS} evaluation checkpoints). Got "
+                f"{self.eval_every!r} instead ({checkpoints} checkpoints)."
             )
         from selftouch.experiments.variants import resolve_strategy
 

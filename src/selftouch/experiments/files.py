@@ -4,7 +4,8 @@ Reading is guarded, so that a bad file is one clear :class:`~selftouch.validatio
 naming it: a file over :data:`MAX_CONFIG_BYTES` is refused before it is parsed, text must be
 UTF-8 (a UTF-8 byte-order mark is accepted), and YAML anchors and aliases (``&name`` / ``*name``)
 are refused, since a config never needs them and a few nested aliases can expand into gigabytes
-(an "alias bomb"). TOML is written with the maintained ``tomli-w`` package.
+(an "alias bomb"). A key given twice in one table is refused (naming it) in every format, rather
+than the last one winning. TOML is written with the maintained ``tomli-w`` package.
 """
 
 from __future__ import annotations
@@ -62,12 +63,49 @@ def _read_text(path: Path) -> str:
         ) from None
 
 
+def _no_duplicate_pairs(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    """A JSON object as a dict; a repeated key is an error naming it."""
+    out: dict[str, Any] = {}
+    for key, value in pairs:
+        if key in out:
+            raise ValueError(f"the key {key!r} is given twice")
+        out[key] = value
+    return out
+
+
+def _toml_duplicate(text: str, error: Exception) -> str | None:
+    """The key a TOML "Cannot overwrite a value" / "Cannot declare" error is about, if found."""
+    import re
+
+    found = re.search(r"line (\d+)", str(error))
+    if not found or not re.search(r"overwrite|declare|defined|already", str(error), re.I):
+        return None
+    lines = text.splitlines()
+    number = int(found.group(1))
+    if not 1 <= number <= len(lines):
+        return None
+    line = lines[number - 1].strip()
+    key = re.match(r"\[*\s*([^=\]]+?)\s*(\]|=)", line)
+    return key.group(1).strip().strip("\"'") if key else None
+
+
 def _yaml_loader() -> type:
-    """A ``yaml.SafeLoader`` that refuses anchors and aliases."""
+    """A ``yaml.SafeLoader`` that refuses anchors, aliases and repeated keys."""
     import yaml
 
     class NoAliasLoader(yaml.SafeLoader):
-        """SafeLoader without anchors and aliases (no alias bombs)."""
+        """SafeLoader without anchors and aliases (no alias bombs) or repeated keys."""
+
+        def construct_mapping(self, node: Any, deep: bool = False) -> Any:
+            seen: set[Any] = set()
+            for key_node, _ in node.value:
+                key = self.construct_object(key_node, deep=deep)
+                if key in seen:
+                    raise yaml.YAMLError(
+                        f"the key {key!r} is given twice (line {key_node.start_mark.line + 1})"
+                    )
+                seen.add(key)
+            return super().construct_mapping(node, deep=deep)
 
         def compose_node(self, parent: Any, index: Any) -> Any:
             event = self.peek_event()
@@ -93,13 +131,19 @@ def _read_table(path: str | Path) -> dict[str, Any]:
         )
     try:
         if suffix == ".toml":
-            data: Any = tomllib.loads(text)
+            try:
+                data: Any = tomllib.loads(text)
+            except tomllib.TOMLDecodeError as error:
+                key = _toml_duplicate(text, error)
+                if key is None:
+                    raise
+                raise ValueError(f"the key {key!r} is given twice ({error})") from None
         elif suffix in (".yaml", ".yml"):
             import yaml
 
             data = yaml.load(text, Loader=_yaml_loader()) or {}  # a SafeLoader
         else:
-            data = json.loads(text)
+            data = json.loads(text, object_pairs_hook=_no_duplicate_pairs)
     except RecursionError:
         raise ParameterError(f"Config file {str(path)!r} is nested too deeply.") from None
     except Exception as error:  # a syntax error of the file format

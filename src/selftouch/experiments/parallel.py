@@ -284,6 +284,7 @@ def connect(
             f"Could not connect to the Dask scheduler at {address} within {timeout:g} s: "
             f"{_reason(error)}."
         ) from None
+    quiet_distributed()  # after Client(): it (re)configures distributed's loggers
     return DaskScheduler(address=address, client=client, worker_timeout=worker_timeout)
 
 
@@ -397,11 +398,13 @@ def _iter_dask(tasks: Sequence[Task], scheduler: DaskScheduler) -> Iterator[Tria
             if not pending or time.monotonic() - checked_at < poll:
                 continue
             checked_at = time.monotonic()
-            if client.status in ("closing", "closed"):
-                raise _lost(scheduler, "lost the connection to the scheduler")
+            if client.status in ("closing", "closed", "failed"):
+                raise _scheduler_gone(scheduler)
             if client.status == "running" and _n_workers(client) > 0:
                 healthy_at = time.monotonic()
             elif time.monotonic() - healthy_at > scheduler.worker_timeout:
+                if client.status != "running":  # reconnecting all this time: the scheduler died
+                    raise _scheduler_gone(scheduler)
                 raise _lost(
                     scheduler,
                     f"no Dask worker connected for {scheduler.worker_timeout:g} s "
@@ -436,6 +439,30 @@ def _n_workers(client: Any) -> int:
         return len(client.nthreads())
     except (OSError, TimeoutError, cf.CancelledError):
         return 0
+
+
+def _scheduler_gone(scheduler: DaskScheduler) -> SchedulerError:
+    """The one-line error of a run whose scheduler stopped answering."""
+    return SchedulerError(
+        f"the Dask scheduler at {scheduler.address} stopped answering. Finished trials are "
+        f"saved: start a scheduler and its workers again (`dask scheduler`, `dask worker "
+        f"ADDRESS`) and run the same command with --scheduler ADDRESS to resume."
+    )
+
+
+def quiet_distributed() -> None:
+    """Silence the loggers of Dask distributed (and tornado, asyncio under it): a lost scheduler
+    or worker is reported by selftouch in one line, not by dozens of lines of tracebacks."""
+    import logging
+
+    names = ["distributed", "tornado", "asyncio"]
+    names += [
+        n
+        for n in logging.root.manager.loggerDict
+        if n.startswith(("distributed.", "tornado.", "asyncio."))
+    ]
+    for name in names:
+        logging.getLogger(name).setLevel(logging.CRITICAL + 1)
 
 
 def _lost(scheduler: DaskScheduler, what: str) -> SchedulerError:

@@ -109,6 +109,11 @@ def _study_from_dict(data: Mapping[str, Any]) -> StudyConfig:
         raise ParameterError("The study 'grid' must be a table of field -> list of values.")
     if not isinstance(listed, list | tuple):
         raise ParameterError("The study 'experiments' must be a list of tables.")
+    if "experiments" in data and not listed:
+        raise ParameterError(
+            "The study 'experiments' list is empty; list at least one experiment, or leave the "
+            "key out (a study of 'base' and 'grid' only)."
+        )
     entries: list[dict[str, Any]] = []
     if grid:
         keys = list(grid)

@@ -133,6 +133,7 @@ class SelfTouchEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         task: SelfTouchTask | None = None,
         task_options: dict[str, Any] | None = None,
     ) -> None:
+        init = {k: v for k, v in locals().items() if k not in ("self", "__class__")}
         _check("hand", hand, Options(("right", "left")))
         _check("part", part, Options(NAO.part_names))
         if part == f"{hand[0]}_wrist":
@@ -183,6 +184,9 @@ class SelfTouchEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             if mode is not None:
                 kwargs["mode"] = mode
             task = make_nao_task(**kwargs)
+        #: the options this env was built from (pickling rebuilds the MuJoCo task from them)
+        self._init = {**init, "task": None, "task_options": dict(task_options or {})}
+        self._shared_task = init["task"] is not None
         self.task = task
         self.render_mode = render_mode
         self.action_mode = action
@@ -245,6 +249,34 @@ class SelfTouchEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self._runner: SelfTouchTask = task
         self._scene: Any = None
         self._viewer: Any = None
+
+    # ------------------------------------------------------------------ pickling
+    _EPISODE = ("_target", "_ended", "_steps", "_q", "_outcome", "_achieved")
+
+    def __getstate__(self) -> dict[str, Any]:
+        """The options and the episode state (the MuJoCo task is rebuilt, not pickled)."""
+        if self._shared_task:
+            raise TypeError(
+                "A SelfTouchEnv built around a shared 'task' cannot be pickled or copied; build "
+                "it from its options (hand, part, resolution, mode, task_options) instead."
+            )
+        return {
+            "init": self._init,
+            "episode": {name: getattr(self, name) for name in self._EPISODE},
+            "np_random": self._np_random,
+            "np_random_seed": getattr(self, "_np_random_seed", None),
+        }
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """Rebuild the env from its options, then restore the episode and the generator."""
+        self.__init__(**state["init"])  # type: ignore[misc]
+        self._np_random = state["np_random"]
+        self._np_random_seed = state["np_random_seed"]
+        for name, value in state["episode"].items():
+            setattr(self, name, value)
+        if self._np_random is not None:  # a noisy task draws from the env's generator
+            with_rng = getattr(self.task, "with_rng", None)
+            self._runner = with_rng(self._np_random) if with_rng is not None else self.task
 
     @property
     def posture(self) -> np.ndarray:

@@ -12,6 +12,7 @@ import base64
 import datetime as _dt
 import json
 import os
+import re
 from pathlib import Path
 from typing import Any
 
@@ -327,7 +328,36 @@ def _provenance(r: Results) -> list[str]:
     )
     modes = sorted({str(e.mode) for e in [*r.experiments, *r.whole_body]})
     items.append("motion mode: " + ", ".join(modes))
+    versions = trial_versions(r)
+    if len(versions) > 1:
+        items.append(
+            "the trials were run by different versions: "
+            + "; ".join(f"{v}: {', '.join(trials)}" for v, trials in versions.items())
+        )
     return items
+
+
+def trial_versions(r: Results) -> dict[str, list[str]]:
+    """``"selftouch X (MuJoCo Y)"`` -> the complete trials (``experiment/trial-NNN``) it ran."""
+    from selftouch.experiments import results as results_format
+
+    found: dict[str, list[str]] = {}
+    pairs = [(e, r.metrics) for e in r.experiments] + [(e, r.modules) for e in r.whole_body]
+    for e, frame in pairs:
+        trials = sorted(set(frame.loc[frame["experiment"] == e.name, "trial"].astype(int)))
+        for trial in trials:
+            where = results_format.trial_dir(e.path, trial)
+            try:
+                versions = results_format.read_meta(where).get("versions") or {}
+            except results_format.ResultsError:
+                versions = {}
+            if not isinstance(versions, dict):
+                versions = {}
+            key = (
+                f"selftouch {versions.get('selftouch', '?')} (MuJoCo {versions.get('mujoco', '?')})"
+            )
+            found.setdefault(key, []).append(f"{e.name}/{where.name}")
+    return dict(sorted(found.items()))
 
 
 def report_context(results: Results, fmt: str, out: Path, fig_dir: Path) -> dict[str, Any]:
@@ -394,8 +424,18 @@ def report_context(results: Results, fmt: str, out: Path, fig_dir: Path) -> dict
     }
 
 
-def _environment() -> jinja2.Environment:
+#: In the Markdown report, a ``<`` that could open an HTML tag, comment or declaration.
+_TAG_START = re.compile(r"<(?=[A-Za-z/!?])")
+
+
+def _md_safe(value: Any) -> Any:
+    """A Markdown expression's text with raw HTML made inert (``<script>`` -> ``&lt;script>``)."""
+    return _TAG_START.sub("&lt;", value) if isinstance(value, str) else value
+
+
+def _environment(fmt: str = "html") -> jinja2.Environment:
     env = jinja2.Environment(
+        finalize=_md_safe if fmt == "md" else None,
         loader=jinja2.PackageLoader("selftouch.plots", "templates"),
         autoescape=jinja2.select_autoescape(enabled_extensions=("html", "html.j2")),
         trim_blocks=True,
@@ -409,14 +449,16 @@ def _environment() -> jinja2.Environment:
 
 def render(context: dict[str, Any], fmt: str) -> str:
     """The report text of a context from :func:`report_context` (``fmt`` ``"md"`` or ``"html"``)."""
-    return _environment().get_template(f"report.{fmt}.j2").render(**context)
+    return _environment(fmt).get_template(f"report.{fmt}.j2").render(**context)
 
 
 def findings_json(results: Results) -> str:
     """The findings as a JSON list of records (``finding, setting, verdict, rule, statistic, p, n``, ...)."""
-    return (
-        json.dumps([f.to_dict() for f in all_findings(results)], indent=2, allow_nan=False) + "\n"
-    )
+    records = [f.to_dict() for f in all_findings(results)]
+    versions = trial_versions(results)
+    if len(versions) > 1:  # only then: the findings of a one-version study are the list above
+        records.append({"finding": "mixed-versions", "trials_by_version": versions})
+    return json.dumps(records, indent=2, allow_nan=False) + "\n"
 
 
 def write_report(
