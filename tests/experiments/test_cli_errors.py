@@ -462,7 +462,11 @@ def test_all_dask_workers_lost_is_one_line_naming_the_scheduler(tmp_path, capsys
 
 @pytest.mark.parametrize(
     ("interrupt", "code", "first"),
-    [("sigint", 130, "Interrupted"), ("sigterm", 143, "Terminated (SIGTERM)")],
+    [
+        ("sigint", 130, "Interrupted"),
+        ("sigterm", 143, "Terminated (SIGTERM)"),
+        ("sighup", 129, "Hung up (SIGHUP)"),
+    ],
 )
 def test_an_interrupted_run_says_how_to_resume(
     interrupt, code, first, tmp_path, monkeypatch, capsys
@@ -472,19 +476,21 @@ def test_an_interrupted_run_says_how_to_resume(
     def run_study(*args, **kwargs):
         if interrupt == "sigint":
             raise KeyboardInterrupt
-        os.kill(os.getpid(), signal.SIGTERM)  # the handler main() installed raises here
+        number = signal.SIGTERM if interrupt == "sigterm" else signal.SIGHUP
+        os.kill(os.getpid(), number)  # the handler main() installed raises here
         time.sleep(5)
-        raise AssertionError("SIGTERM did not stop the run")
+        raise AssertionError(f"{interrupt} did not stop the run")
 
     monkeypatch.setattr(runner, "run_study", run_study)
-    before = signal.getsignal(signal.SIGTERM)
+    before = signal.getsignal(signal.SIGTERM), signal.getsignal(signal.SIGHUP)
     out = tmp_path / "res"
     exit_code, _, err = run_cli(capsys, ["run", *TINY, "--out", str(out)])
     assert exit_code == code
     assert err.strip().splitlines()[-1] == (
         f"{first}: finished trials are saved in {out}; run the same command again to resume."
     )
-    assert signal.getsignal(signal.SIGTERM) == before  # main() restores the handler
+    after = signal.getsignal(signal.SIGTERM), signal.getsignal(signal.SIGHUP)
+    assert after == before  # main() restores the handlers
 
 
 def _selftouch(*argv: str) -> subprocess.Popen[str]:

@@ -171,3 +171,21 @@ def test_render_without_render_mode_warns_and_returns_none(env):
     env.reset(seed=0)
     with pytest.warns(UserWarning, match=re.escape("render() called on SelfTouchEnv without a")):
         assert env.render() is None
+
+
+def test_the_env_pickles_and_deep_copies_and_the_copies_step_identically():
+    import copy
+    import pickle
+
+    env = SelfTouchEnv(action="delta", task_options={"motor_noise": 0.01})
+    env.reset(seed=3)
+    action = np.full(env.action_space.shape, 0.3, dtype=np.float32)
+    env.step(action)
+    copies = [copy.deepcopy(env), pickle.loads(pickle.dumps(env))]
+    steps = [e.step(action) for e in (env, *copies)]
+    for obs, reward, terminated, truncated, info in steps[1:]:
+        np.testing.assert_array_equal(obs["observation"], steps[0][0]["observation"])
+        np.testing.assert_array_equal(obs["achieved_goal"], steps[0][0]["achieved_goal"])
+        assert (reward, terminated, truncated) == steps[0][1:4]
+        assert info["steps"] == steps[0][4]["steps"] == 2
+    assert copies[0].np_random is not env.np_random  # an independent generator, same state
