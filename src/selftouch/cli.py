@@ -39,6 +39,8 @@ def _option_fields() -> dict[str, str]:
 def _parse_cells(text: str) -> tuple[int, ...]:
     """``"32x32"`` -> ``(32, 32)``."""
     try:
+        if "_" in text:
+            raise ValueError(text)
         return tuple(int(part) for part in text.lower().split("x"))
     except ValueError:
         raise argparse.ArgumentTypeError(
@@ -71,7 +73,10 @@ def _option_kwargs(field: dataclasses.Field) -> dict[str, Any]:
     if field.name == "cells":
         kwargs.update(type=_parse_cells, metavar="MxN")
     elif isinstance(constraint, Interval):
-        kwargs.update(type=constraint.kind, metavar="N" if constraint.kind is int else "X")
+        from selftouch.cli_execution import strict_float, strict_int
+
+        parse = strict_int if constraint.kind is int else strict_float
+        kwargs.update(type=parse, metavar="N" if constraint.kind is int else "X")
     elif isinstance(constraint, Options):
         values = [v for v in constraint.values if v is not None]
         if values and all(isinstance(v, bool) for v in values):
@@ -152,11 +157,17 @@ def _add_results_options(parser: argparse.ArgumentParser) -> None:
         help="replace an unreadable or different study/experiment already in --out (its trials "
         "are deleted) instead of refusing",
     )
+    group.add_argument(
+        "--allow-version-mix",
+        action="store_true",
+        help="resume results written by another selftouch or MuJoCo version (refused by "
+        "default; meta.json keeps each trial's versions and the report lists them)",
+    )
 
 
 def _cmd_check(args: argparse.Namespace) -> int:
     """``selftouch check``."""
-    from selftouch.experiments.check import check_results, format_check
+    from selftouch.experiments.check import check_results, exit_code, format_check
 
     try:
         report = check_results(args.results)
@@ -168,7 +179,7 @@ def _cmd_check(args: argparse.Namespace) -> int:
         print(f"selftouch check: error: {error}", file=sys.stderr)
         return 2
     print(format_check(report))
-    return 1 if report.damaged else 0
+    return exit_code(report)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -228,7 +239,10 @@ def build_parser() -> argparse.ArgumentParser:
         help="verify a results directory against its checksums",
         description="Verify every trial of a results directory (a study, an experiment or a trial) "
         "against the checksums in its meta.json; print complete / damaged / missing trials per "
-        "experiment. Exit status 1 when anything is damaged.",
+        "experiment; a trial must also belong where it is (its experiment's config hash, its "
+        "directory's index, its seed). Exit status: 0 every expected trial complete; 1 something "
+        "damaged (changed, copied, forged or unreadable); 3 nothing damaged but a trial missing "
+        "or unfinished (or no trial expected); 2 not a results directory.",
     )
     check.add_argument("results", type=Path, metavar="RESULTS", help="results directory")
     check.set_defaults(func=_cmd_check)
@@ -389,9 +403,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             return int(args.func(args) or 0)
     except SystemExit as exit_:
         return int(exit_.code) if isinstance(exit_.code, int) else (0 if exit_.code is None else 2)
-    except Terminated:  # SIGTERM outside a run (e.g. while drawing figures)
-        print("\nTerminated (SIGTERM).", file=sys.stderr)
-        return 143
+    except Terminated as signalled:  # SIGTERM / SIGHUP outside a run (e.g. drawing figures)
+        print(f"\n{signalled.label}.", file=sys.stderr)
+        return signalled.code
     except BrokenPipeError:  # output piped into e.g. `head`, which stopped reading
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
