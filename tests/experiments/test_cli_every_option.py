@@ -79,6 +79,7 @@ CASES: dict[str, tuple[list[str], dict[str, object]]] = {
     "--quiet": ([], {}),  # every case passes --quiet
     "--no-plots": ([], {}),  # every case but the plotting one passes --no-plots
     "--force-new": (["--force-new"], {}),
+    "--allow-version-mix": (["--allow-version-mix"], {}),
     "--config": (["--config", "{config}"], {"strategy": "rmb", "seed": 3}),
     "--preset": (["--preset", "right-head-low__rgb"], {"part": "head", "strategy": "rgb"}),
 }
