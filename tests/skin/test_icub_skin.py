@@ -52,6 +52,14 @@ def test_every_triangle_has_the_ten_tactile_pads(part):
     # The figures follow the iCub module layout: placed pads within 10 micrometres.
     assert skin.layout_residual.max() < 1e-5
     assert 0.029 < s.module_side < 0.035
+    # Every taxel lies inside its module's outline (the collision prism's face).
+    outline = s.module_outline()[s.triangle]
+    a, b, c = outline[:, 0], outline[:, 1], outline[:, 2]
+    for i in range(s.n_taxels):
+        lam, *_ = np.linalg.lstsq(
+            np.column_stack([b[i] - a[i], c[i] - a[i]]), s.positions[i] - a[i]
+        )
+        assert min(1.0 - lam.sum(), *lam) > 0.1
 
 
 @pytest.mark.parametrize("part", ICUB_PARTS)

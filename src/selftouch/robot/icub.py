@@ -96,7 +96,11 @@ TIP_RADIUS: float = 0.006
 #: Home postures (rad) per target skin part: the right hand touches the part's skin.
 HOME_POSTURES: dict[str, dict[str, float]] = {
     "torso": dict(
-        zip(ARM_JOINTS["right"], (-0.2204, 0.8835, 1.3067, 1.85, 0.7795, -1.2531, -0.0345), strict=True)
+        zip(
+            ARM_JOINTS["right"],
+            (-0.2204, 0.8835, 1.3067, 1.85, 0.7795, -1.2531, -0.0345),
+            strict=True,
+        )
     ),
     "l_forearm": dict(
         zip(
@@ -145,10 +149,17 @@ def urdf_path(model: str = DEFAULT_MODEL) -> Path:
     return Path(package.get_model_file(model))
 
 
-def rpy_matrix(rpy: tuple[float, float, float]) -> np.ndarray:
+def rpy_matrix(rpy: tuple[float, ...]) -> np.ndarray:
     """``(3, 3)`` rotation of URDF fixed-axis roll-pitch-yaw angles: ``Rz(yaw) Ry(pitch) Rx(roll)``."""
     r, p, y = rpy
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    cr, sr, cp, sp, cy, sy = (
+        math.cos(r),
+        math.sin(r),
+        math.cos(p),
+        math.sin(p),
+        math.cos(y),
+        math.sin(y),
+    )
     return np.array(
         [
             [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
@@ -163,9 +174,9 @@ class UrdfMesh:
     """A mesh of a link: its STL file, scale and pose in the link frame (m, rad)."""
 
     file: Path
-    scale: tuple[float, float, float]
-    xyz: tuple[float, float, float]
-    rpy: tuple[float, float, float]
+    scale: tuple[float, ...]
+    xyz: tuple[float, ...]
+    rpy: tuple[float, ...]
 
 
 @dataclass(frozen=True)
@@ -184,9 +195,9 @@ class UrdfLink:
 
     name: str
     mass: float
-    com: tuple[float, float, float]
-    com_rpy: tuple[float, float, float]
-    inertia: tuple[float, float, float, float, float, float]
+    com: tuple[float, ...]
+    com_rpy: tuple[float, ...]
+    inertia: tuple[float, ...]
     collision: tuple[UrdfMesh, ...]
     visual: tuple[UrdfMesh, ...]
 
@@ -199,9 +210,9 @@ class UrdfJoint:
     kind: str
     parent: str
     child: str
-    xyz: tuple[float, float, float]
-    rpy: tuple[float, float, float]
-    axis: tuple[float, float, float]
+    xyz: tuple[float, ...]
+    rpy: tuple[float, ...]
+    axis: tuple[float, ...]
     low: float
     high: float
 
@@ -260,9 +271,9 @@ def _meshes(link: ET.Element, tag: str, urdf: Path) -> tuple[UrdfMesh, ...]:
         out.append(
             UrdfMesh(
                 file=_mesh_file(mesh.get("filename", ""), urdf),
-                scale=_floats(mesh.get("scale"), (1.0, 1.0, 1.0)),  # type: ignore[arg-type]
-                xyz=xyz,  # type: ignore[arg-type]
-                rpy=rpy,  # type: ignore[arg-type]
+                scale=_floats(mesh.get("scale"), (1.0, 1.0, 1.0)),
+                xyz=xyz,
+                rpy=rpy,
             )
         )
     return tuple(out)
@@ -274,23 +285,25 @@ def parse_urdf(path: Path) -> Urdf:
     links: dict[str, UrdfLink] = {}
     for link in root.findall("link"):
         inertial = link.find("inertial")
-        mass, com, com_rpy = 0.0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
-        inertia = (0.0,) * 6
+        mass = 0.0
+        com, com_rpy = _origin(None)
+        inertia: tuple[float, ...] = (0.0,) * 6
         if inertial is not None:
             mass_el, inertia_el = inertial.find("mass"), inertial.find("inertia")
             mass = float(mass_el.get("value", "0")) if mass_el is not None else 0.0
             com, com_rpy = _origin(inertial.find("origin"))
             if inertia_el is not None:
                 inertia = tuple(
-                    float(inertia_el.get(k, "0")) for k in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
+                    float(inertia_el.get(k, "0"))
+                    for k in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
                 )
         name = link.get("name", "")
         links[name] = UrdfLink(
             name=name,
             mass=mass,
-            com=com,  # type: ignore[arg-type]
-            com_rpy=com_rpy,  # type: ignore[arg-type]
-            inertia=inertia,  # type: ignore[arg-type]
+            com=com,
+            com_rpy=com_rpy,
+            inertia=inertia,
             collision=_meshes(link, "collision", path),
             visual=_meshes(link, "visual", path),
         )
@@ -305,9 +318,9 @@ def parse_urdf(path: Path) -> Urdf:
                 kind=joint.get("type", ""),
                 parent=parent.get("link", "") if parent is not None else "",
                 child=child.get("link", "") if child is not None else "",
-                xyz=xyz,  # type: ignore[arg-type]
-                rpy=rpy,  # type: ignore[arg-type]
-                axis=_floats(axis_el.get("xyz") if axis_el is not None else None, (1.0, 0.0, 0.0)),  # type: ignore[arg-type]
+                xyz=xyz,
+                rpy=rpy,
+                axis=_floats(axis_el.get("xyz") if axis_el is not None else None, (1.0, 0.0, 0.0)),
                 low=float(limit.get("lower", "0")) if limit is not None else 0.0,
                 high=float(limit.get("upper", "0")) if limit is not None else 0.0,
             )
@@ -409,11 +422,12 @@ def load_icub(config: IcubConfig = IcubConfig()) -> IcubBody:
         children.setdefault(joint.parent, []).append(joint)
     chain = [_UPPER_BODY_ROOT]
     while chain[0] != _ROOT:
-        joint = urdf.parent_joint(chain[0])
-        if joint is None:
+        up = urdf.parent_joint(chain[0])
+        if up is None:
             raise ValueError(f"{path}: no chain from {_ROOT} to {_UPPER_BODY_ROOT}.")
-        chain.insert(0, joint.parent)
-    links, joints = list(chain), [urdf.parent_joint(c) for c in chain[1:]]
+        chain.insert(0, up.parent)
+    links = list(chain)
+    joints: list[UrdfJoint | None] = [urdf.parent_joint(c) for c in chain[1:]]
     stack = [_UPPER_BODY_ROOT]
     while stack:
         for joint in children.get(stack.pop(0), []):

@@ -21,8 +21,9 @@ do not hold:
   in-plane angle ``theta`` the least-squares rotation of the iCub pad layout onto the taxels (the
   files number the pads in the mirror image of ``skin.layout``'s numbering, see
   :func:`_pad_layout`); :attr:`IcubSkinPart.layout_residual` says how well the layout fits.
-- **test taxels**: the first of each triangle's pads 3 (its centre) chosen by farthest-point sampling
-  on the projected centres (``skin.graph.farthest_point_subset``), :data:`TEST_TAXEL_COUNT` per part.
+- **test taxels**: :data:`TEST_TAXEL_COUNT` triangle centres (pad 3) per part, chosen by
+  farthest-point sampling of their projected ``(u, v)`` positions, starting from the one nearest the
+  centroid (``skin.graph.farthest_point_subset``).
 
 Everything here is NumPy: the skin does not need ``icub-models`` (the body does, see
 ``selftouch.robot.icub``).
@@ -54,6 +55,7 @@ __all__ = [
     "TEST_TAXEL_COUNT",
     "SkinFigures",
     "PartFrame",
+    "part_frame",
     "IcubSkinPart",
     "skin_figures",
     "icub_skin_part",

@@ -100,7 +100,9 @@ def backing_geom_name(part: str) -> str:
     return f"{part}_backing"
 
 
-def build_icub_model(body: IcubBody, options: IcubModelOptions = IcubModelOptions()) -> mujoco.MjModel:
+def build_icub_model(
+    body: IcubBody, options: IcubModelOptions = IcubModelOptions()
+) -> mujoco.MjModel:
     """The compiled MuJoCo model of the iCub ``body`` as ``options`` ask."""
     return build_icub_spec(body, options).compile()
 
@@ -111,7 +113,9 @@ def _quat(rotation: np.ndarray) -> list[float]:
     return q.tolist()
 
 
-def build_icub_spec(body: IcubBody, options: IcubModelOptions = IcubModelOptions()) -> mujoco.MjSpec:
+def build_icub_spec(
+    body: IcubBody, options: IcubModelOptions = IcubModelOptions()
+) -> mujoco.MjSpec:
     """The ``mujoco.MjSpec`` of the iCub ``body`` (compile it with ``.compile()``)."""
     for part in options.skin_parts:
         if part not in ICUB_PARTS:
@@ -174,8 +178,10 @@ def build_icub_spec(body: IcubBody, options: IcubModelOptions = IcubModelOptions
             )
         if name in skins:
             _add_skin(spec, b, skins[name], bits, options)
-        if joint is not None and joint.kind in ("revolute", "continuous") and (
-            joint.name in body.actuated
+        if (
+            joint is not None
+            and joint.kind in ("revolute", "continuous")
+            and (joint.name in body.actuated)
         ):
             b.add_joint(
                 name=joint.name,
