@@ -187,3 +187,30 @@ def test_model_options(icub):
     assert model.site("r_tip").id >= 0
     with pytest.raises(ValueError, match="skin_parts"):
         build_icub_model(body, IcubModelOptions(skin_parts=("head",)))
+
+
+def test_hand_touch_finds_the_home_reach(icub):
+    from selftouch.simulation.icub_reach import REACH_TOLERANCE, hand_touch
+
+    body, model = icub
+    rng = np.random.default_rng(0)
+    touch = hand_touch(
+        body, model, "torso", HOME_TARGET["torso"], rng, starts=0, initial=(HOME_POSTURES["torso"],)
+    )
+    assert touch.reached and touch.error < REACH_TOLERANCE
+    assert set(touch.posture) == set(ARM_JOINTS["right"])  # the chest does not move: one arm
+    low, high = body.joint_limits(tuple(touch.posture))
+    assert np.all(low <= list(touch.posture.values())) and np.all(
+        list(touch.posture.values()) <= high
+    )
+    # A taxel on the other arm moves both arms.
+    touch = hand_touch(
+        body,
+        model,
+        "l_forearm",
+        HOME_TARGET["l_forearm"],
+        rng,
+        starts=0,
+        initial=(HOME_POSTURES["l_forearm"],),
+    )
+    assert touch.reached and set(touch.posture) == set(ARM_JOINTS["right"] + ARM_JOINTS["left"])
