@@ -37,7 +37,6 @@ __all__ = [
 ]
 
 _INT_RE = re.compile(r"[+-]?[0-9]+")
-_FLOAT_RE = re.compile(r"[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?")
 #: The longest file-name component most file systems take (bytes).
 NAME_MAX = 255
 
@@ -50,10 +49,14 @@ def strict_int(text: str) -> int:
 
 
 def strict_float(text: str) -> float:
-    """A number option: decimal notation only (``float()`` would take ``1_0`` or ``nan``)."""
-    if not _FLOAT_RE.fullmatch(text.strip()):
-        raise argparse.ArgumentTypeError(f"expected a number like 0.05; got {text!r}")
-    return float(text)
+    """A number option: what ``float()`` reads, but no ``_`` (``float("1_0")`` is 10); nan and
+    inf pass here, so that the option's range check names them."""
+    try:
+        if "_" in text:
+            raise ValueError(text)
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number like 0.05; got {text!r}") from None
 
 
 def add_execution_options(parser: argparse.ArgumentParser) -> None:

@@ -165,7 +165,7 @@ BAD_ARGS = [
     (["run", "--strategy", "nope"], "argument --strategy: invalid choice: 'nope' (choose from"),
     (["run", "--part", "leg"], "argument --part: invalid choice: 'leg' (choose from"),
     (["run", "--resolution", "4k"], "argument --resolution: invalid choice: '4k'"),
-    (["run", "--trials", "many"], "argument --trials: invalid int value: 'many'"),
+    (["run", "--trials", "many"], "argument --trials: expected an integer like 10; got 'many'"),
     (
         ["run", "--trials", "0"],
         "argument --trials: The 'n_trials' parameter of ExperimentConfig must be an int in the "

@@ -35,7 +35,7 @@ def test_int_options_take_decimal_digits_only(capsys, tmp_path, option, value):
     assert not (tmp_path / "r").exists()
 
 
-@pytest.mark.parametrize("value", ["1_0", "nan", "0x1"])
+@pytest.mark.parametrize("value", ["1_0", "0.0_1", "0x1"])
 def test_number_options_take_decimal_notation_only(capsys, tmp_path, value):
     argv = ["run", *TINY, "--motor-noise", value, "--out", str(tmp_path / "r")]
     assert "argument --motor-noise: expected a number" in _error(capsys, argv)
