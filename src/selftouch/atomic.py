@@ -20,7 +20,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import IO
 
-__all__ = ["atomic_file", "atomic_write", "FILE_MODE"]
+__all__ = ["atomic_file", "atomic_write", "reserve_temporary", "FILE_MODE"]
 
 #: The mode files are created with, before the umask: ``0o666 & ~umask`` is what they get.
 FILE_MODE = 0o666
@@ -38,17 +38,7 @@ def atomic_file(path: str | Path) -> Iterator[IO[bytes]]:
     flushed, fsync'ed and renamed onto ``path`` (a rename replaces a link at ``path`` itself, never
     its target). On an error the temporary file is removed and ``path`` is left as it was.
     """
-    path = Path(path)
-    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | _O_NOFOLLOW | _O_CLOEXEC
-    for _ in range(100):
-        tmp = path.with_name(f".{path.name}.{secrets.token_hex(8)}.tmp")
-        try:
-            fd = os.open(tmp, flags, FILE_MODE)
-            break
-        except FileExistsError:
-            continue
-    else:  # pragma: no cover - 100 collisions of 64 random bits
-        raise FileExistsError(f"no free temporary name beside {path}")
+    fd, tmp = _create_temporary(Path(path))
     try:
         with os.fdopen(fd, "wb") as handle:
             yield handle
@@ -59,6 +49,27 @@ def atomic_file(path: str | Path) -> Iterator[IO[bytes]]:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
         raise
+
+
+def _create_temporary(path: Path, suffix: str = "") -> tuple[int, Path]:
+    """A new, empty file of a unique name beside ``path``, and its descriptor (open for writing)."""
+    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | _O_NOFOLLOW | _O_CLOEXEC
+    for _ in range(100):
+        tmp = path.with_name(f".{path.name}.{secrets.token_hex(8)}.tmp{suffix}")
+        try:
+            return os.open(tmp, flags, FILE_MODE), tmp
+        except FileExistsError:
+            continue
+    raise FileExistsError(f"no free temporary name beside {path}")  # pragma: no cover
+
+
+def reserve_temporary(path: str | Path, suffix: str = "") -> Path:
+    """A new, empty regular file of a unique name beside ``path`` (created like
+    :func:`atomic_file`'s), for a writer that needs a file name (e.g. ffmpeg): the caller writes
+    it, then ``os.replace``-s it onto ``path`` or removes it."""
+    fd, tmp = _create_temporary(Path(path), suffix)
+    os.close(fd)
+    return tmp
 
 
 def atomic_write(path: str | Path, data: bytes) -> None:

@@ -15,7 +15,6 @@ from __future__ import annotations
 import argparse
 import contextlib
 import errno
-import json
 import os
 import re
 import signal
@@ -258,7 +257,14 @@ def _foreign_problem(out: Path, study: Any) -> str | None:
 
 def _results_kind(directory: Path) -> str | None:
     """Which directory of a selftouch results tree ``directory`` is, by the files it holds."""
-    from selftouch.experiments.results import EXPERIMENT_FILE, STUDY_FILE, TRIAL_FILES, trial_index
+    from selftouch.experiments.results import (
+        EXPERIMENT_FILE,
+        STUDY_FILE,
+        TRIAL_FILES,
+        ResultsError,
+        read_json,
+        trial_index,
+    )
 
     if trial_index(directory) is not None and (directory / TRIAL_FILES["meta"]).is_file():
         return "trial directory"
@@ -266,9 +272,9 @@ def _results_kind(directory: Path) -> str | None:
         (EXPERIMENT_FILE, "experiment directory"),
         (STUDY_FILE, "results directory"),
     ):
-        try:
-            data = json.loads((directory / name).read_bytes()[:1_000_000])
-        except (OSError, ValueError):
+        try:  # bounded, regular files only: a FIFO or /dev/zero there never hangs this check
+            data = read_json(directory / name)
+        except (OSError, ResultsError):
             continue
         if isinstance(data, dict) and "hash" in data:  # as the runner writes them
             return kind

@@ -11,6 +11,7 @@ than the last one winning. TOML is written with the maintained ``tomli-w`` packa
 from __future__ import annotations
 
 import json
+import os
 import tomllib
 from collections.abc import Mapping
 from pathlib import Path
@@ -42,6 +43,8 @@ def _read_text(path: Path) -> str:
     try:
         if not path.is_file():
             what = "is a directory, not a file" if path.is_dir() else "does not exist"
+            if os.path.lexists(path) and not path.is_dir():
+                what = "is not a regular file (a FIFO, a device or a broken link)"
             raise ParameterError(f"Config file {name} {what}.")
         with path.open("rb") as handle:
             data = handle.read(MAX_CONFIG_BYTES + 1)

@@ -7,7 +7,13 @@ import os
 from collections.abc import Iterator
 from pathlib import Path
 
-from selftouch.experiments.results import LOCK_FILE, ResultsLockedError, atomic_write
+from selftouch.experiments.results import (
+    LOCK_FILE,
+    ResultsError,
+    ResultsLockedError,
+    atomic_write,
+    read_bounded,
+)
 
 __all__ = ["results_lock"]
 
@@ -29,8 +35,8 @@ def results_lock(directory: str | Path) -> Iterator[None]:
         lock.acquire()
     except Timeout:
         try:
-            holder = pid_file.read_text(encoding="utf-8").strip() or "?"
-        except OSError:
+            holder = read_bounded(pid_file, 64).decode("ascii").strip() or "?"
+        except (ResultsError, UnicodeDecodeError):
             holder = "?"
         raise ResultsLockedError(
             f"results directory {directory} in use by PID {holder} (another selftouch run); "

@@ -16,6 +16,7 @@ consecutive frames once (with a longer duration).
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -23,6 +24,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from selftouch.atomic import atomic_file, reserve_temporary
 from selftouch.simulation.render import Ring, SkinView
 from selftouch.simulation.task import SelfTouchTask
 from selftouch.validation import Anything, Interval, ParameterError, param, validate_fields
@@ -170,14 +172,16 @@ class _GifWriter:
         if not self.frames:
             return
         first, *rest = self.frames
-        first.save(
-            self.path,
-            save_all=True,
-            append_images=rest,
-            duration=self.durations,
-            loop=0,
-            disposal=1,
-        )
+        with atomic_file(self.path) as handle:  # unique temporary name, never through a link
+            first.save(
+                handle,
+                format="GIF",
+                save_all=True,
+                append_images=rest,
+                duration=self.durations,
+                loop=0,
+                disposal=1,
+            )
 
 
 class _Mp4Writer:
@@ -187,8 +191,10 @@ class _Mp4Writer:
         import imageio_ffmpeg
 
         self.path = path
+        # ffmpeg needs a name: a fresh temporary file of ours, renamed onto ``path`` at the end
+        self._tmp = reserve_temporary(path, suffix=path.suffix)
         self._gen = imageio_ffmpeg.write_frames(
-            str(path), size, fps=fps, codec="libx264", quality=7, macro_block_size=2
+            str(self._tmp), size, fps=fps, codec="libx264", quality=7, macro_block_size=2
         )
         self._gen.send(None)
 
@@ -198,11 +204,16 @@ class _Mp4Writer:
             self._gen.send(frame)
 
     def close(self) -> None:
-        self._gen.close()
+        try:
+            self._gen.close()
+        except BaseException:
+            self._tmp.unlink(missing_ok=True)
+            raise
+        os.replace(self._tmp, self.path)
 
     def abort(self) -> None:
         self._gen.close()
-        self.path.unlink(missing_ok=True)
+        self._tmp.unlink(missing_ok=True)
 
 
 def _writer(
