@@ -1,10 +1,11 @@
 """The execution side of ``selftouch run`` / ``study``: where and how to run, and every failure.
 
 Before anything is written, the options are checked (``--workers``, the timeouts, ``--scheduler``),
-the results directory (``--out``: not a file, not empty, not inside another results tree,
-writable) and the Dask scheduler (:func:`~selftouch.experiments.parallel.connect`), so a bad
-input leaves no file behind. During the run, a full disk or another write error, lost Dask
-workers, Ctrl-C and SIGTERM each end it with one line saying what was kept and how to resume.
+the results directory (``--out``: not a file, not an empty string, not inside another results
+tree, not a non-empty directory of something else, writable) and the Dask scheduler
+(:func:`~selftouch.experiments.parallel.connect`), so a bad input leaves no file behind. During
+the run, a full disk or another write error, lost Dask workers or scheduler, Ctrl-C, SIGTERM and
+SIGHUP each end it with one line saying what was kept and how to resume.
 
 Exit codes: 0 done; 2 a bad option, results directory or scheduler (nothing was written); 1 the
 run failed on the way (finished trials are kept); 130 Ctrl-C; 143 SIGTERM; 129 SIGHUP.

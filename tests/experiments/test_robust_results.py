@@ -279,3 +279,13 @@ def test_trials_beyond_n_trials_are_damaged(copy):
     (exp / "trial-002" / "meta.json").write_text(json.dumps({**meta, "trial": 2}))
     problems = verify_trial(exp / "trial-002").problems
     assert any("beyond the experiment's 2 trials" in p for p in problems)
+
+
+def test_a_fifo_in_place_of_a_trial_directory_is_redone(pristine, copy):
+    study, out = copy
+    trial = out / study.experiments[0].name / "trial-001"
+    shutil.rmtree(trial)
+    os.mkfifo(trial)
+    assert main(["check", str(out)]) == EXIT_INCOMPLETE  # not a trial directory: missing
+    run_study(study, out, progress=False)
+    assert trial.is_dir() and verify_trial(trial).complete

@@ -279,8 +279,8 @@ def write_trial_files(
     missing = set(REQUIRED_TRIAL_FILES) - set(files)
     if unknown or missing or "meta" in files:
         raise ValueError(f"write_trial_files: bad roles (unknown {unknown}, missing {missing}).")
-    if directory.is_symlink():  # never write through a link planted as a trial directory
-        directory.unlink()
+    if directory.is_symlink() or (directory.exists() and not directory.is_dir()):
+        directory.unlink()  # never write through a link (or into a FIFO) planted as the trial
     if directory.exists():
         for child in directory.iterdir():
             if child.is_symlink() or not child.is_dir():

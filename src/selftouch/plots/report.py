@@ -308,7 +308,10 @@ def _whole_body_sections(
 
 def _image(path: Path, fmt: str, out: Path) -> str:
     if fmt == "html":
-        return "data:image/png;base64," + base64.b64encode(path.read_bytes()).decode("ascii")
+        from selftouch.experiments.results import MAX_DATA_BYTES, read_bounded
+
+        data = read_bounded(path, MAX_DATA_BYTES)  # a regular file, never a FIFO or a device
+        return "data:image/png;base64," + base64.b64encode(data).decode("ascii")
     return Path(os.path.relpath(path, out.parent)).as_posix()
 
 
