@@ -195,24 +195,11 @@ def test_resuming_under_another_version_is_refused_unless_allowed(pristine, copy
     (out / "study.json").write_text(json.dumps({**record, "package_version": "0.0.1"}))
     with pytest.raises(ResultsConflictError, match=r"selftouch 0\.0\.1 .*--allow-version-mix"):
         run_study(study, out, progress=False)
-    code = main(
-        [
-            "run",
-            "--body",
-            "toy",
-            "--trials",
-            "1",
-            "--iterations",
-            "20",
-            "--eval-every",
-            "10",
-            "--out",
-            str(out),
-            "--quiet",
-            "--no-plots",
-        ]
-    )
-    assert code == 2  # another study there anyway; the version check comes with the same study
+    with pytest.raises(ResultsConflictError) as refused:
+        run_study(study, out, progress=False)
+    running = json.loads((out / "study.json").read_text())
+    assert running["package_version"] == "0.0.1"  # refused: nothing rewritten
+    assert "\n" not in str(refused.value) and "MuJoCo" in str(refused.value)
     run_study(study, out, progress=False, allow_version_mix=True)
     mixed = json.loads((out / "study.json").read_text())["mixed_versions"]
     assert any("0.0.1" in v for v in mixed) and len(mixed) == 2
