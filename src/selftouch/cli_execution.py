@@ -1,10 +1,11 @@
 """The execution side of ``selftouch run`` / ``study``: where and how to run, and every failure.
 
 Before anything is written, the options are checked (``--workers``, the timeouts, ``--scheduler``),
-the results directory (``--out``: not a file, not empty, not inside another results tree,
-writable) and the Dask scheduler (:func:`~selftouch.experiments.parallel.connect`), so a bad
-input leaves no file behind. During the run, a full disk or another write error, lost Dask
-workers, Ctrl-C and SIGTERM each end it with one line saying what was kept and how to resume.
+the results directory (``--out``: not a file, not an empty string, not inside another results
+tree, not a non-empty directory of something else, writable) and the Dask scheduler
+(:func:`~selftouch.experiments.parallel.connect`), so a bad input leaves no file behind. During
+the run, a full disk or another write error, lost Dask workers or scheduler, Ctrl-C, SIGTERM and
+SIGHUP each end it with one line saying what was kept and how to resume.
 
 Exit codes: 0 done; 2 a bad option, results directory or scheduler (nothing was written); 1 the
 run failed on the way (finished trials are kept); 130 Ctrl-C; 143 SIGTERM; 129 SIGHUP.
@@ -15,7 +16,6 @@ from __future__ import annotations
 import argparse
 import contextlib
 import errno
-import json
 import os
 import re
 import signal
@@ -37,7 +37,6 @@ __all__ = [
 ]
 
 _INT_RE = re.compile(r"[+-]?[0-9]+")
-_FLOAT_RE = re.compile(r"[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?")
 #: The longest file-name component most file systems take (bytes).
 NAME_MAX = 255
 
@@ -50,10 +49,14 @@ def strict_int(text: str) -> int:
 
 
 def strict_float(text: str) -> float:
-    """A number option: decimal notation only (``float()`` would take ``1_0`` or ``nan``)."""
-    if not _FLOAT_RE.fullmatch(text.strip()):
-        raise argparse.ArgumentTypeError(f"expected a number like 0.05; got {text!r}")
-    return float(text)
+    """A number option: what ``float()`` reads, but no ``_`` (``float("1_0")`` is 10); nan and
+    inf pass here, so that the option's range check names them."""
+    try:
+        if "_" in text:
+            raise ValueError(text)
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number like 0.05; got {text!r}") from None
 
 
 def add_execution_options(parser: argparse.ArgumentParser) -> None:
@@ -255,7 +258,14 @@ def _foreign_problem(out: Path, study: Any) -> str | None:
 
 def _results_kind(directory: Path) -> str | None:
     """Which directory of a selftouch results tree ``directory`` is, by the files it holds."""
-    from selftouch.experiments.results import EXPERIMENT_FILE, STUDY_FILE, TRIAL_FILES, trial_index
+    from selftouch.experiments.results import (
+        EXPERIMENT_FILE,
+        STUDY_FILE,
+        TRIAL_FILES,
+        ResultsError,
+        read_json,
+        trial_index,
+    )
 
     if trial_index(directory) is not None and (directory / TRIAL_FILES["meta"]).is_file():
         return "trial directory"
@@ -263,9 +273,9 @@ def _results_kind(directory: Path) -> str | None:
         (EXPERIMENT_FILE, "experiment directory"),
         (STUDY_FILE, "results directory"),
     ):
-        try:
-            data = json.loads((directory / name).read_bytes()[:1_000_000])
-        except (OSError, ValueError):
+        try:  # bounded, regular files only: a FIFO or /dev/zero there never hangs this check
+            data = read_json(directory / name)
+        except (OSError, ResultsError):
             continue
         if isinstance(data, dict) and "hash" in data:  # as the runner writes them
             return kind

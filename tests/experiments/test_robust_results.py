@@ -195,24 +195,11 @@ def test_resuming_under_another_version_is_refused_unless_allowed(pristine, copy
     (out / "study.json").write_text(json.dumps({**record, "package_version": "0.0.1"}))
     with pytest.raises(ResultsConflictError, match=r"selftouch 0\.0\.1 .*--allow-version-mix"):
         run_study(study, out, progress=False)
-    code = main(
-        [
-            "run",
-            "--body",
-            "toy",
-            "--trials",
-            "1",
-            "--iterations",
-            "20",
-            "--eval-every",
-            "10",
-            "--out",
-            str(out),
-            "--quiet",
-            "--no-plots",
-        ]
-    )
-    assert code == 2  # another study there anyway; the version check comes with the same study
+    with pytest.raises(ResultsConflictError) as refused:
+        run_study(study, out, progress=False)
+    running = json.loads((out / "study.json").read_text())
+    assert running["package_version"] == "0.0.1"  # refused: nothing rewritten
+    assert "\n" not in str(refused.value) and "MuJoCo" in str(refused.value)
     run_study(study, out, progress=False, allow_version_mix=True)
     mixed = json.loads((out / "study.json").read_text())["mixed_versions"]
     assert any("0.0.1" in v for v in mixed) and len(mixed) == 2
@@ -279,3 +266,13 @@ def test_trials_beyond_n_trials_are_damaged(copy):
     (exp / "trial-002" / "meta.json").write_text(json.dumps({**meta, "trial": 2}))
     problems = verify_trial(exp / "trial-002").problems
     assert any("beyond the experiment's 2 trials" in p for p in problems)
+
+
+def test_a_fifo_in_place_of_a_trial_directory_is_redone(pristine, copy):
+    study, out = copy
+    trial = out / study.experiments[0].name / "trial-001"
+    shutil.rmtree(trial)
+    os.mkfifo(trial)
+    assert main(["check", str(out)]) == EXIT_INCOMPLETE  # not a trial directory: missing
+    run_study(study, out, progress=False)
+    assert trial.is_dir() and verify_trial(trial).complete
