@@ -32,6 +32,7 @@ def test_every_strategy_parameter_is_an_override():
         do_trials=5,
         do_budget="scripts",
         do_x0_noise=True,
+        do_memory="all",
         bootstrap_until="moves",
         bootstrap_moves=50,
         bootstrap_radius=0.3,
@@ -41,12 +42,12 @@ def test_every_strategy_parameter_is_an_override():
     assert (s.inverse.sigma, s.inverse.sigma_unit) == (0.1, "range_ratio")
     assert (s.interest.eps, s.interest.cells) == (0.3, (20, 20))
     do = s.direct_optimization
-    assert (do.trials, do.budget, do.x0_noise) == (5, "scripts", True)
+    assert (do.trials, do.budget, do.x0_noise, do.memory) == (5, "scripts", True, "all")
     b = s.bootstrap
     assert (b.until, b.moves, b.radius, b.touches) == ("moves", 50, 0.3, 4)
     assert config.name == (
         "right-torso-low__dgb-do@sigma0.1range@eps0.3@cells20x20@do5@budget-scripts@x0noise"
-        "@boot-moves@boot4t@boot50m@boot0.3rad"
+        "@domem-all@boot-moves@boot4t@boot50m@boot0.3rad"
     )
     # the hash sees every parameter
     assert config.hash != ExperimentConfig(strategy="dgb-do").hash
@@ -73,6 +74,16 @@ def test_every_strategy_parameter_is_an_override():
             {"strategy": "rgb", "do_trials": 5},
             "The 'do_trials' parameter of ExperimentConfig applies only to strategies with direct "
             "optimization (DO); strategy 'rgb' has none. Got 5.",
+        ),
+        (
+            {"strategy": "rgb", "do_memory": "best"},
+            "The 'do_memory' parameter of ExperimentConfig applies only to strategies with direct "
+            "optimization (DO); strategy 'rgb' has none. Got 'best'.",
+        ),
+        (
+            {"strategy": "dgb-do", "do_memory": "some"},
+            "The 'do_memory' parameter of ExperimentConfig must be one of [None, 'best', 'all']. "
+            "Got 'some' instead.",
         ),
         (
             {"strategy": "rgb", "cells": (3, 3)},

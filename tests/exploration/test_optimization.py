@@ -11,10 +11,12 @@ from selftouch.exploration import Agent, DirectOptimizationConfig, get_strategy
 from selftouch.simulation.toy import ToyArm
 
 
-def do_agent(mode: str, trials: int, popsize=None, seed=0) -> Agent:
+def do_agent(mode: str, trials: int, popsize=None, seed=0, memory="all", budget="exact") -> Agent:
     cfg = dataclasses.replace(
         get_strategy("dgb-do"),
-        direct_optimization=DirectOptimizationConfig(trials=trials, mode=mode, popsize=popsize),
+        direct_optimization=DirectOptimizationConfig(
+            trials=trials, mode=mode, popsize=popsize, memory=memory, budget=budget
+        ),
     )
     return Agent(ToyArm(), cfg, rng=np.random.default_rng(seed))
 
@@ -53,6 +55,34 @@ def test_counts_real_mode_touches_and_db():
     for r in recs:
         if r.touch is not None:  # the record keeps the touch closest to its goal
             assert r.touches >= 1
+
+
+@pytest.mark.parametrize("budget", ["exact", "scripts"])
+def test_memory_best_keeps_only_the_result(budget):
+    agent = do_agent("real", 10, memory="best", budget=budget)
+    while agent.bootstrapping:
+        agent.step()
+    for _ in range(10):
+        n_db = len(agent.database)
+        rec = agent.step()
+        assert rec.movements >= 10
+        if rec.touch is None:
+            assert len(agent.database) == n_db
+        else:  # exactly the best command, with its observation, replaces the prediction
+            assert len(agent.database) == n_db + 1
+            assert np.array_equal(agent.database.q[-1], rec.q)
+            assert np.array_equal(agent.database.x[-1], rec.touch.x)
+    # "all" keeps more than one touch per iteration on the same seed: the two readings differ
+    keep_all = do_agent("real", 10, memory="all", budget=budget)
+    keep_all.run(agent.iteration)
+    assert len(keep_all.database) > len(agent.database)
+
+
+def test_paper_presets_keep_the_best_scripts_presets_all():
+    assert get_strategy("dgb-do").direct_optimization.memory == "best"
+    assert get_strategy("rgb-do").direct_optimization.memory == "best"
+    assert get_strategy("dgb-do-scripts").direct_optimization.memory == "all"
+    assert get_strategy("rgb-do-scripts").direct_optimization.memory == "all"
 
 
 def test_do_result_budget_direct():

@@ -58,6 +58,7 @@ BASE_CONFIG: dict[str, Any] = {
     "do_trials": None,
     "do_budget": None,
     "do_x0_noise": None,
+    "do_memory": None,
     "bootstrap_until": None,
     "bootstrap_touches": None,
     "bootstrap_moves": None,

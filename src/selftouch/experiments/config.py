@@ -66,6 +66,7 @@ STRATEGY_OVERRIDES = (
     "do_trials",
     "do_budget",
     "do_x0_noise",
+    "do_memory",
     "bootstrap_until",
     "bootstrap_touches",
     "bootstrap_moves",
@@ -297,6 +298,15 @@ class ExperimentConfig:
     )
     """Start CMA-ES at the inverse model's explore-mode command (as the scripts did); None keeps
     the strategy's."""
+    do_memory: Literal["best", "all"] | None = param(
+        None,
+        constraint=Options((None, "best", "all")),
+        doc="What the main model keeps of a DO iteration: 'best' (the paper) or 'all' (the "
+        "scripts); None = the strategy's.",
+    )
+    """What the main model keeps of a DO iteration: ``"best"`` (the paper: the command whose
+    observation is closest to the goal) or ``"all"`` (the scripts: every CMA-ES evaluation that
+    touched); None keeps the strategy's."""
     bootstrap_until: Literal["touches", "moves"] | None = param(
         None,
         constraint=Options((None, "touches", "moves")),

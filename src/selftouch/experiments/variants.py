@@ -48,6 +48,8 @@ def variant_tags(config: ExperimentConfig) -> list[str]:
         tags.append(f"budget-{config.do_budget}")
     if config.do_x0_noise is not None:
         tags.append("x0noise" if config.do_x0_noise else "x0exact")
+    if config.do_memory is not None:
+        tags.append(f"domem-{config.do_memory}")
     if config.bootstrap_until is not None:
         tags.append(f"boot-{config.bootstrap_until}")
     if config.bootstrap_touches is not None:
@@ -125,6 +127,7 @@ def resolve_strategy(config: ExperimentConfig) -> Any:
                 "trials": config.do_trials,
                 "budget": config.do_budget,
                 "x0_noise": config.do_x0_noise,
+                "memory": config.do_memory,
             },
         ),
         (

@@ -248,7 +248,7 @@ class Agent:
             self.database.add(q, touch.x, touch.taxel)
         return touch
 
-    def _execute_batch(self, qs: np.ndarray) -> list[Touch | None]:
+    def _execute_batch(self, qs: np.ndarray, *, store: bool = True) -> list[Touch | None]:
         results = list(self.env.execute_batch(qs))
         if len(results) != len(qs):
             raise RuntimeError(
@@ -258,8 +258,12 @@ class Agent:
         for q, touch in zip(qs, results, strict=True):
             if touch is not None:
                 self.touches += 1
-                self.database.add(q, touch.x, touch.taxel)
+                if store:
+                    self.database.add(q, touch.x, touch.taxel)
         return results
+
+    def _execute_batch_unstored(self, qs: np.ndarray) -> list[Touch | None]:
+        return self._execute_batch(qs, store=False)
 
     # ------------------------------------------------------------------ loop
     @property
@@ -303,9 +307,13 @@ class Agent:
                 else:
                     q0 = self.inverse_model.exploit(goal)
                 if optimizer.config.mode == "real":
-                    result = optimizer.optimize(goal, q0, execute=self._execute_batch)
+                    keep_all = optimizer.config.memory == "all"
+                    execute = self._execute_batch if keep_all else self._execute_batch_unstored
+                    result = optimizer.optimize(goal, q0, execute=execute)
                     q, clipped = self._clip(result.q)
                     touch = result.touch
+                    if not keep_all and touch is not None:  # the paper: only the best is kept
+                        self.database.add(q, touch.x, touch.taxel)
                 else:
                     result = optimizer.optimize(goal, q0)
                     q, clipped = self._clip(result.q)

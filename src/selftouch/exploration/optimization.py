@@ -18,7 +18,9 @@ Modes:
   ``D + |g - f(q)|`` with ``D`` the goal-space diagonal (larger than any touch's distance, so every
   touch ranks above every miss) and ``f`` the LWLR forward prediction (so CMA-ES still has a
   direction among misses). The iteration's result is the touch closest to the goal (or, with no
-  touch at all, the best miss).
+  touch at all, the best miss). What the main model keeps is ``memory``: only that result
+  (``"best"``, the paper) or every touching evaluation (``"all"``, the scripts); the agent's
+  ``execute`` callback does the storing.
 - ``"surrogate"``: candidates are scored on the LWLR model only, ``|g - f(q)|``; the best one is
   executed (one movement per iteration). LWLR cannot predict misses, so a candidate predicted on
   the goal may still miss.
@@ -92,6 +94,15 @@ class DirectOptimizationConfig:
     """Start CMA-ES at the inverse model's explore-mode command (nearest neighbour + exploration
     noise), as the original scripts did (their model was left in explore mode); ``False``: the
     noise-free nearest neighbour."""
+
+    memory: Literal["best", "all"] = param(
+        "all", constraint=Options(("best", "all")), doc="what the main model keeps"
+    )
+    """What the main model (the database) keeps of a real-mode iteration: ``"best"`` (the paper:
+    "the motor command with the observation closest to the goal is used to improve the main model,
+    replacing the prediction": only the result's touch) or ``"all"`` (the original scripts: every
+    evaluation that touched). In surrogate mode only the best command is executed, so both keep
+    the same."""
 
     def __post_init__(self) -> None:
         validate_fields(self)

@@ -8,7 +8,9 @@ a strategy means adding one entry there. Vary a preset with :func:`dataclasses.r
                               interest=DiscretizedProgressConfig(cells=(20, 20), eps=0.3))
 
 Defaults are the original scripts' parameters (PROTOCOL sec. 4). ``dgb-do`` is DO on top of
-``dgb-32x32`` (the PROTOCOL does not say which grid the scripts' DGB + DO used).
+``dgb-32x32`` (the PROTOCOL does not say which grid the scripts' DGB + DO used). The paper's DO
+presets (``rgb-do``, ``dgb-do``) keep only each iteration's best command in the main model (the
+paper's reading); the ``-scripts`` presets keep every evaluation (what the scripts did).
 """
 
 from __future__ import annotations
@@ -184,28 +186,34 @@ def _presets() -> dict[str, StrategyConfig]:
         dataclasses.replace(
             rgb,
             name="rgb-do",
-            direct_optimization=DirectOptimizationConfig(),
-            description="RGB + DO: CMA-ES, 10 trials on the body per goal",
+            direct_optimization=DirectOptimizationConfig(memory="best"),
+            description="RGB + DO: CMA-ES, 10 trials on the body per goal, the best one kept",
         ),
         dataclasses.replace(
             dgb32,
             name="dgb-do",
-            direct_optimization=DirectOptimizationConfig(),
-            description="DGB 32x32 + DO: CMA-ES, 10 trials on the body per goal",
+            direct_optimization=DirectOptimizationConfig(memory="best"),
+            description="DGB 32x32 + DO: CMA-ES, 10 trials on the body per goal, the best one kept",
         ),
         dataclasses.replace(
             rgb,
             name="rgb-do-scripts",
-            direct_optimization=DirectOptimizationConfig(budget="scripts", x0_noise=True),
+            direct_optimization=DirectOptimizationConfig(
+                budget="scripts", x0_noise=True, memory="all"
+            ),
             description="RGB + DO as the original scripts ran it: cma.fmin(maxfevals=10) "
-            "(17 evaluations at 5 joints) + one re-execution, x0 with exploration noise",
+            "(17 evaluations at 5 joints) + one re-execution, x0 with exploration noise, every "
+            "evaluation kept",
         ),
         dataclasses.replace(
             dgb32,
             name="dgb-do-scripts",
-            direct_optimization=DirectOptimizationConfig(budget="scripts", x0_noise=True),
+            direct_optimization=DirectOptimizationConfig(
+                budget="scripts", x0_noise=True, memory="all"
+            ),
             description="DGB 32x32 + DO as the original scripts ran it: cma.fmin(maxfevals=10) "
-            "(17 evaluations at 5 joints) + one re-execution, x0 with exploration noise",
+            "(17 evaluations at 5 joints) + one re-execution, x0 with exploration noise, every "
+            "evaluation kept",
         ),
         StrategyConfig(
             name="sagg-riac",
