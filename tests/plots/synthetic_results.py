@@ -428,8 +428,10 @@ def handmade_metrics(
     n_iterations: int = 1000,
     every: int = 100,
     n_targets: int = 25,
+    first: Mapping[str, float] | None = None,
 ) -> pd.DataFrame:
-    """A metrics.csv whose last row holds ``final``; earlier rows grow linearly towards it."""
+    """A metrics.csv whose last row holds ``final``; earlier rows grow linearly towards it (a
+    column in ``first`` goes linearly from its value at the first checkpoint to ``final``)."""
     its = np.arange(every, n_iterations + 1, every)
     frac = its / n_iterations
     base = {
@@ -458,6 +460,8 @@ def handmade_metrics(
             "touch_rate",
         )
         cols[k] = v * frac if grows else np.full(len(its), v, dtype=float)
+    for k, v in (first or {}).items():
+        cols[k] = np.linspace(v, base[k], len(its))
     return pd.DataFrame(cols)
 
 
@@ -509,7 +513,7 @@ def write_handmade(root: Path, spec: Mapping[str, Mapping[str, Any]]) -> Path:
     """A study of experiments with hand-set final metrics.
 
     ``spec``: experiment name -> ``{"strategy": ..., "final": {column: [one value per trial]},
-    "moves": int, "rates": [per-test-taxel exact rate] (optional; quantized to the config's
+    "first": {column: [one value per trial at the first checkpoint]} (optional), "moves": int, "rates": [per-test-taxel exact rate] (optional; quantized to the config's
     eval_repeats tries), **config fields}``.
     """
     root.mkdir(parents=True, exist_ok=True)
@@ -525,6 +529,7 @@ def write_handmade(root: Path, spec: Mapping[str, Mapping[str, Any]]) -> Path:
             final = {c: v[k] for c, v in finals.items()}
             metrics = handmade_metrics(
                 final,
+                first={c: v[k] for c, v in e.get("first", {}).items()},
                 moves=e.get("moves", 1),
                 n_iterations=cfg["n_iterations"],
                 every=cfg["eval_every"],

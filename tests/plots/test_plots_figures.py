@@ -121,7 +121,17 @@ def test_unreachable_taxels_are_marked(results) -> None:
     tax = results.taxels_of(results.experiment("right-torso-low__rgb"))
     want = tax.set_index("taxel").loc[list(UNREACHABLE_TORSO), ["u", "v"]].to_numpy() * 100
     assert squares and np.allclose(np.asarray(squares[-1].get_offsets()), want)
-    assert "no posture can reach it (taxels.csv)" in _texts(fig)
+    assert "never touched (reachability table)" in _texts(fig)
+
+
+def test_observation_space_names_its_60_percent_count(results) -> None:
+    """'exact' is the mean per trial elsewhere; the >= 60 % count is 'reliably exact'."""
+    fig = plot_observation_space(results, "right-torso-low")
+    texts = _texts(fig)
+    assert "reliably exact (exact in >= 60 % of trials)" in texts
+    titles = [ax.get_title() for ax in fig.axes if ax.get_title()]
+    assert titles and all("\nreliably exact " in t for t in titles)
+    assert not any("\nexact " in t for t in titles)
 
 
 def test_stand_in_labels(tmp_path: Path, make_study) -> None:

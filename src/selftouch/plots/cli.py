@@ -116,7 +116,7 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
         "report",
         help="write a Markdown, HTML or JSON report of a results directory",
         description=(
-            "Write a report: first the paper's six findings, the ablation studies' and the "
+            "Write a report: first the paper's findings (its six and its MRE claims), the ablation studies' and the "
             "whole-body study's findings checked on the data (each with its rule, statistic, "
             "p-value Holm-corrected over all of them together, and n; 'too few trials' below 5 "
             "trials per group), then the figures and per setting the final MRE, test taxels "

@@ -70,7 +70,7 @@ class Rule:
     Attributes:
         id: stable key, e.g. ``"rmb-few-touches"``.
         claim: the claim checked, e.g. ``"RMB generates almost no touches"``.
-        source: ``"paper"`` (one of the paper's six findings) or the ablation study's name.
+        source: ``"paper"`` (one of the paper's findings) or the ablation study's name.
         kind: ``"effect"`` (the claim says there is a difference: holds when the data point the
             claimed way and p < alpha) or ``"absence"`` (the claim says there is no clear gain:
             does not hold only when a gain is significant).

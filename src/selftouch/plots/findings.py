@@ -1,9 +1,10 @@
-"""The paper's six findings, each a function with its rule stated as data, checked on saved results.
+"""The paper's findings, each a function with its rule stated as data, checked on saved results.
 
 The paper (Gama et al. 2020) finds: RMB generates almost no touches; goal babbling touches far
 more; DGB reaches the most taxels, with a clear MRE decrease on high-res skin; DO brings no clear
 gain; reaching the head works better than the torso; the hardest taxels are on the sides of the
-torso. Each function below returns one :class:`~selftouch.plots.compare.Draft` per comparison and
+torso. On the MRE it adds: RMB and DGB + DO have the highest MRE, the others' are similar, the
+MRE stays flat over time, and on high-res skin DGB's MRE falls clearly. Each function below returns one :class:`~selftouch.plots.compare.Draft` per comparison and
 basis (equal iterations, equal movements); :func:`all_findings` adds the ablation studies' findings
 (:mod:`selftouch.plots.ablations`) and the whole-body study's
 (:mod:`selftouch.plots.whole_body_findings`), corrects every p-value of the report together (Holm)
@@ -17,6 +18,7 @@ variant they are checked again per level, which shows whether each verdict still
 from __future__ import annotations
 
 from collections import defaultdict
+from collections.abc import Callable
 
 import numpy as np
 import pandas as pd
@@ -49,6 +51,10 @@ __all__ = [
     "do_no_clear_gain",
     "head_better_than_torso",
     "sides_hardest",
+    "mre_rmb_do_highest",
+    "mre_others_similar",
+    "mre_flat_over_time",
+    "dgb_mre_falls_high_res",
     "paper_findings",
     "all_findings",
 ]
@@ -131,9 +137,54 @@ RULES: dict[str, Rule] = {
             "Per torso setting, pooled over every strategy but motor babbling: each test taxel's "
             "exact rate over all trials and tries falls with its lateral position |u| (Spearman "
             "rho < 0, one-sided); the outer columns are the taxels with |u| >= 2/3 of the largest. "
-            "Taxels that no static posture can touch (taxels.csv reachable = false, and no "
-            "evaluation try of the task touched them) are left out "
-            "and listed: a geometric impossibility is not a learning difficulty.",
+            "Taxels the shipped reachability table marks never touched (taxels.csv reachable = "
+            "false: no posture at rest and no movement of a large noisy search touched them; "
+            "benchmarks/reachability.py) are left out and listed: a geometric impossibility is "
+            "not a learning difficulty.",
+        ),
+        Rule(
+            "mre-rmb-do-highest",
+            "RMB and DGB + DO have the highest MRE",
+            "paper",
+            "effect",
+            "lower of RMB's and DGB + DO's mean final MRE minus the highest other (cm)",
+            "Per setting, RMB and DGB + DO (those of the two that ran) each have a higher mean "
+            "MRE than every other strategy; p = the largest of the one-sided Welch t-tests "
+            "(each of them against each other strategy; an intersection-union test).",
+        ),
+        Rule(
+            "mre-others-similar",
+            "The other strategies' MRE are similar",
+            "paper",
+            "absence",
+            "largest minus smallest mean final MRE of the others (cm)",
+            "Per setting, the strategies other than RMB and DGB + DO (RGB, DGB 15x15, DGB 32x32, "
+            "RGB + DO): a clear difference is a significant two-sided Welch t-test between any "
+            "two of them (p = the smallest, times the number of pairs: Bonferroni); the finding "
+            "holds unless a difference is significant.",
+        ),
+        Rule(
+            "mre-flat-over-time",
+            "The MRE stays flat over time",
+            "paper",
+            "absence",
+            "mean change of a trial's MRE from its first to its last checkpoint (cm)",
+            "Per setting and strategy (motor babbling left out: it reaches almost nothing; DGB on "
+            "high-res skin left out: the paper says its MRE falls), each trial's MRE at its last "
+            "checkpoint minus at its first checkpoint where it reached something: a clear change "
+            "is a significant two-sided one-sample t-test of the changes against 0; the finding "
+            "holds unless the change is significant. Checked on the iterations basis only: a "
+            "trend within one experiment does not depend on the basis.",
+        ),
+        Rule(
+            "dgb-mre-falls-high-res",
+            "On high-res skin DGB's MRE falls clearly",
+            "paper",
+            "effect",
+            "mean change of a trial's MRE from its first to its last checkpoint (cm)",
+            "Per high-res setting and DGB variant (without DO), each trial's MRE at its last "
+            "checkpoint minus at its first checkpoint where it reached something is below 0; "
+            "one-sided one-sample t-test. Checked on the iterations basis only.",
         ),
     )
 }
@@ -425,7 +476,7 @@ def sides_hardest(results: Results, setting: str, basis: str) -> list[Draft]:
     limit = OUTER_FRACTION * float(rates["abs_u"].max())
     outer, inner = kept[kept["abs_u"] >= limit], kept[kept["abs_u"] < limit]
     un = (
-        "; no posture can reach taxels "
+        "; never touched (reachability table): taxels "
         + ", ".join(
             f"{int(r.target)} (|u| {100 * r.abs_u:.1f} cm)" for r in unreachable.itertuples()
         )
@@ -457,6 +508,168 @@ def sides_hardest(results: Results, setting: str, basis: str) -> list[Draft]:
     ]
 
 
+def _is_mre_high(e: Experiment) -> bool:
+    """RMB or DGB + DO: the strategies the paper says have the highest MRE."""
+    return e.is_motor_babbling or (e.is_dgb and e.is_direct_optimization)
+
+
+def mre_rmb_do_highest(results: Results, setting: str, basis: str) -> list[Draft]:
+    """MRE finding 1: RMB and DGB + DO each have a higher final MRE than every other strategy."""
+    exps = results.experiments_of(setting)
+    high = [e for e in exps if _is_mre_high(e)]
+    other = [e for e in exps if not _is_mre_high(e)]
+    if not high or not other:
+        return []
+    s = samples(results, exps, "mre_cm", basis)
+    if not s.comparable:
+        return []
+    tests = [welch_test(s[h.name], s[o.name], alternative="greater") for h in high for o in other]
+    ps = [t.p for t in tests]
+    p = max(ps) if all(np.isfinite(ps)) else np.nan
+    top = best_of(s, other, higher=True)
+    low = min(s.mean(h.name) for h in high)
+    stat = low - s.mean(top.name)
+    evidence = (
+        "final MRE "
+        + ", ".join(f"{h.strategy_label} {s.mean(h.name):.2f}" for h in high)
+        + " vs the others "
+        + ", ".join(f"{o.strategy_label} {s.mean(o.name):.2f}" for o in other)
+        + " cm"
+    )
+    n = min(s.n(e.name) for e in exps)
+    return [
+        make_draft(
+            RULES["mre-rmb-do-highest"],
+            high[0].task_label,
+            setting,
+            basis,
+            s,
+            stat,
+            p,
+            bool(np.isfinite(stat) and stat > 0),
+            n,
+            evidence,
+            exps,
+        )
+    ]
+
+
+def mre_others_similar(results: Results, setting: str, basis: str) -> list[Draft]:
+    """MRE finding 2: the strategies other than RMB and DGB + DO have similar final MREs."""
+    other = [e for e in results.experiments_of(setting) if not _is_mre_high(e)]
+    if len(other) < 2:
+        return []
+    s = samples(results, other, "mre_cm", basis)
+    if not s.comparable:
+        return []
+    pairs = [(a, b) for i, a in enumerate(other) for b in other[i + 1 :]]
+    ps = [welch_test(s[a.name], s[b.name]).p for a, b in pairs]
+    finite = [p for p in ps if np.isfinite(p)]
+    p = min(1.0, len(pairs) * min(finite)) if finite else np.nan
+    means = {e.name: s.mean(e.name) for e in other}
+    spread = float(np.nanmax(list(means.values())) - np.nanmin(list(means.values())))
+    evidence = (
+        "final MRE "
+        + ", ".join(f"{e.strategy_label} {means[e.name]:.2f}" for e in other)
+        + f" cm; smallest pairwise p {fmt_p(min(finite) if finite else np.nan)} (uncorrected)"
+    )
+    n = min(s.n(e.name) for e in other)
+    return [
+        make_draft(
+            RULES["mre-others-similar"],
+            other[0].task_label,
+            setting,
+            basis,
+            s,
+            spread,
+            p,
+            bool(np.isfinite(spread) and spread > 0),
+            n,
+            evidence,
+            other,
+        )
+    ]
+
+
+def mre_change(results: Results, experiment: Experiment) -> tuple[np.ndarray, np.ndarray]:
+    """Per trial, the MRE (cm) at its first checkpoint where it reached something and at its
+    last checkpoint (NaN where none)."""
+    m = results.metrics[results.metrics["experiment"] == experiment.name]
+    first, last = [], []
+    for _, g in m.sort_values("iteration").groupby("trial", sort=True):
+        values = g["mre_cm"].to_numpy(dtype=float)
+        finite = values[np.isfinite(values)]
+        first.append(finite[0] if finite.size else np.nan)
+        last.append(values[-1] if values.size else np.nan)
+    return np.array(first), np.array(last)
+
+
+def _mre_trend(
+    results: Results, setting: str, rule_id: str, keep: Callable[[Experiment], bool]
+) -> list[Draft]:
+    """One draft per experiment kept: the change of a trial's MRE from first to last checkpoint."""
+    rule = RULES[rule_id]
+    out = []
+    for e in results.experiments_of(setting):
+        if not keep(e):
+            continue
+        first, last = mre_change(results, e)
+        change = last - first
+        s = samples(results, [e], "mre_cm", "iterations")
+        if rule.kind == "absence":
+            test = one_sample_test(change, 0.0)
+            support = bool(np.isfinite(test.effect) and test.effect != 0)
+        else:
+            test = one_sample_test(change, 0.0, alternative="less")
+            support = bool(np.isfinite(test.effect) and test.effect < 0)
+        evidence = (
+            f"{e.strategy_label}: MRE {np.nanmean(first):.2f} cm at the first checkpoint, "
+            f"{np.nanmean(last):.2f} cm at the last (change {np.nanmean(change):+.2f} cm)"
+            if np.isfinite(change).any()
+            else f"{e.strategy_label}: no trial reached anything at two checkpoints"
+        )
+        out.append(
+            make_draft(
+                rule,
+                f"{e.task_label}: {e.strategy_label}",
+                setting,
+                "iterations",
+                s,
+                test.effect,
+                test.p,
+                support,
+                int(np.isfinite(change).sum()),
+                evidence,
+                [e],
+            )
+        )
+    return out
+
+
+def mre_flat_over_time(results: Results, setting: str, basis: str) -> list[Draft]:
+    """MRE finding 3: per strategy, a trial's MRE does not clearly change over the run."""
+    if basis != "iterations":
+        return []
+    return _mre_trend(
+        results,
+        setting,
+        "mre-flat-over-time",
+        lambda e: not e.is_motor_babbling and not (e.is_dgb and e.is_high_res),
+    )
+
+
+def dgb_mre_falls_high_res(results: Results, setting: str, basis: str) -> list[Draft]:
+    """MRE finding 4: on high-res skin, DGB's MRE falls from the first to the last checkpoint."""
+    if basis != "iterations":
+        return []
+    return _mre_trend(
+        results,
+        setting,
+        "dgb-mre-falls-high-res",
+        lambda e: e.is_dgb and e.is_high_res and not e.is_direct_optimization,
+    )
+
+
 def paper_findings(results: Results) -> list[Draft]:
     """Every paper finding on every setting that runs the paper's strategies, on both bases.
 
@@ -472,6 +685,10 @@ def paper_findings(results: Results) -> list[Draft]:
         dgb_lowest_mre_high_res,
         do_no_clear_gain,
         sides_hardest,
+        mre_rmb_do_highest,
+        mre_others_similar,
+        mre_flat_over_time,
+        dgb_mre_falls_high_res,
     )
     for func in per_setting:
         for setting in results.settings:

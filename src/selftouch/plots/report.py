@@ -45,14 +45,16 @@ _FIG_CAPTIONS = {
     "best try), exact rate (fraction of all tries touching the target taxel itself), total touches.",
 }
 _SETTING_CAPTIONS = {
-    "observation": "Observation space after the last iteration (goals grey; test taxels reached "
-    "without error blue, with error magenta with a circle of radius error/5, reached in < 60 % of "
-    "trials red; taxels no posture can reach: grey open squares; all taxels black on high-res "
-    "skin). A taxel's error is the mean of its best-try error over the trials that reached some "
-    "taxel (the paper's average error).",
+    "observation": "Observation space after the last iteration (goals grey; test taxels reliably "
+    "exact, i.e. whose best try is exact in >= 60 % of the trials, blue (this count is not the "
+    "mean 'exact' per trial of the other figures), with error magenta with a circle of radius "
+    "error/5, reached in < 60 % of trials red; taxels the reachability table marks never touched: "
+    "grey open squares; all taxels black on high-res skin). A taxel's error is the mean of its "
+    "best-try error over the trials that reached some taxel (the paper's average error).",
     "interest": "DGB interest maps, mean over trials, at three checkpoints.",
     "taxels": "Exact rate of every test taxel (all trials and tries at the last checkpoint) "
-    "against its distance |u| from the midline; grey open squares: no posture can reach it.",
+    "against its distance |u| from the midline; grey open squares: never touched (reachability "
+    "table).",
 }
 
 
@@ -200,8 +202,8 @@ _WHOLE_BODY_CAPTIONS = {
     "module_mre_by_chosen": "MRE per module (cm) against the iterations spent on the module "
     "(interpolated as above).",
     "module_spaces": "Goal spaces of every module at the last checkpoint (the rule of the "
-    "observation-space figures): the module's goals grey (a subsample); test taxels reached "
-    "without error blue, with error magenta with a circle of radius error/5, reached in < 60 % "
+    "observation-space figures): the module's goals grey (a subsample); test taxels reliably "
+    "exact (exact in >= 60 % of the trials) blue, with error magenta with a circle of radius error/5, reached in < 60 % "
     "of trials red crosses; a taxel's error is the mean of its best-try error over the trials "
     "that reached some taxel. Frame: the module's taxels plus a quarter of their span (goals "
     "beyond it are not drawn).",

@@ -40,7 +40,7 @@ __all__ = [
 #: Goals drawn per panel of the observation-space plot (uniform subsample of all trials' goals).
 MAX_GOALS_SHOWN = 2000
 
-# The paper's colours: blue, magenta, red, grey, black; taxels no posture reaches: open squares.
+# The paper's colours: blue, magenta, red, grey, black; taxels never touched (reachability table): open squares.
 C_EXACT = "#0072B2"
 C_ERROR = "#C51B7D"
 C_UNREACHED = "#D62728"
@@ -59,12 +59,13 @@ def plot_observation_space(
 
     The paper's rule: per trial a test taxel counts by its best try; a taxel's error is the mean
     of that error over the trials that reached some taxel, shown only when they are at least 60 %
-    of the trials. Grey: goals (uniform subsample of all trials); blue: reached exactly in at
-    least 60 % of the trials (the paper: an average error of 0, which the body's noise makes
-    almost impossible; :func:`~selftouch.plots.data.classify_targets`); magenta: with error
-    (circle of radius error/5); red: reached in fewer than 60 % of the trials; grey open squares:
-    taxels no static posture can touch (``taxels.csv`` reachable = false, and touched by no
-    evaluation try).
+    of the trials. Grey: goals (uniform subsample of all trials); blue: *reliably exact*, the best
+    try exact in at least 60 % of the trials (the paper: an average error of 0, which the body's
+    noise makes almost impossible; :func:`~selftouch.plots.data.classify_targets`); this count is
+    not "exact", the mean number of test taxels reached exactly per trial of the other figures
+    and the report; magenta: with error (circle of radius error/5); red: reached in fewer than
+    60 % of the trials; grey open squares: taxels the reachability table marks never touched
+    (``taxels.csv`` reachable = false).
     High-res skins also show every taxel (black). Goal-space bounds dashed.
 
     Args:
@@ -106,7 +107,10 @@ def plot_observation_space(
                 alpha=0.6,
             ),
             _marker(
-                "reached exactly (in >= 60 % of trials)", marker="o", markersize=4, color=C_EXACT
+                "reliably exact (exact in >= 60 % of trials)",
+                marker="o",
+                markersize=4,
+                color=C_EXACT,
             ),
             _marker(
                 "reached with error (circle radius = mean error / 5)",
@@ -128,7 +132,7 @@ def plot_observation_space(
         if any_unreachable:
             handles.append(
                 _marker(
-                    "no posture can reach it (taxels.csv)",
+                    "never touched (reachability table)",
                     marker="s",
                     markersize=6,
                     markerfacecolor="none",
@@ -152,7 +156,7 @@ def plot_observation_space(
 def _observation_panel(
     ax: Axes, r: Results, e: Experiment, goals: pd.DataFrame, max_goals: int, narrow: bool
 ) -> bool:
-    """Draw one strategy's panel; returns whether it marked a taxel no posture can reach."""
+    """Draw one strategy's panel; returns whether it marked a taxel never touched (reachability table)."""
     ax.set_aspect("equal")
     ax.grid(False)
     g = subsample_goals(goals, max_goals)
@@ -255,7 +259,8 @@ def _observation_panel(
     n_trials = int(final["trial"].nunique())
     it = int(final["iteration"].max()) if not final.empty else 0
     ax.set_title(
-        f"{e.strategy_label}  ({n_trials} trials, it. {it})\nexact {counts.get('exact', 0)} \u00b7 "
+        f"{e.strategy_label}  ({n_trials} trials, it. {it})\nreliably exact "
+        f"{counts.get('exact', 0)} \u00b7 "
         f"error {counts.get('error', 0)} \u00b7 unreached {counts.get('unreached', 0)}",
         fontsize=7.5 if narrow else 8,
     )
@@ -351,8 +356,8 @@ def plot_taxel_difficulty(
 ) -> Figure | None:
     """Each test taxel's exact rate (all trials and tries, last checkpoint) against its |u|.
 
-    One panel per strategy except motor babbling; taxels no posture can reach are drawn as grey
-    open squares. This is the data of the finding "the hardest taxels are on the sides".
+    One panel per strategy except motor babbling; taxels never touched (reachability table) are
+    drawn as grey open squares. This is the data of the finding "the hardest taxels are on the sides".
 
     Returns:
         The figure, or None when the setting has no strategy but motor babbling.
@@ -403,7 +408,7 @@ def plot_taxel_difficulty(
                     "test taxel", marker="o", markersize=4, color="0.5", markeredgecolor="black"
                 ),
                 _marker(
-                    "no posture can reach it (taxels.csv)",
+                    "never touched (reachability table)",
                     marker="s",
                     markersize=6,
                     markerfacecolor="none",

@@ -350,7 +350,7 @@ def _space_panel(
     err = t["error_m"].mean() * M_TO_CM
     sep = "\n" if narrow else ", "
     ax.set_title(
-        f"{_label(module)}\nexact {exact}/{len(t)}{sep}mean error "
+        f"{_label(module)}\nreliably exact {exact}/{len(t)}{sep}mean error "
         + ("n/a" if not np.isfinite(err) else f"{err:.1f} cm"),
     )
     return others
