@@ -1,89 +1,192 @@
-"""Which taxels can be touched at all: statically (some posture), and by movements from q = 0.
+"""Which taxels the acting hand can touch: regenerates the shipped reachability table.
 
-Usage: python benchmarks/reachability.py [--collisions hand|all] [--targets 2000] [--seed 0]
+Usage: python benchmarks/reachability.py [--movements 3000] [--directed 2000] [--block 500]
+       [--seed 0] [--collisions hand all] [--parts torso-low ...] [--reuse-static] [--out FILE]
+       [--from-table]
 
-For the right hand on torso and head, low and high resolution: ``reachable_static`` = taxels that
-some posture held still makes the hand touch: found by the static search
-(``simulation.reachability.static_reachability``: dense sampling and inverse kinematics of the pen
-tip; no geom of the arm more than 7 mm deep; ``static_search`` alone) or as the final posture of a
-movement below;
-``touched_physical`` / ``touched_fast`` = taxels touched (as the learner observes it) by at least
-one of ``--targets`` movements from q = 0 to targets uniform over the joint limits, and as many
-within 0.5 rad of the home posture, without motor noise. Also prints the seconds the static
-search took per part. The LAST line is one JSON object:
-``{"<part>-<res>": {"taxels", "reachable_static", "static_search", "touched_physical",
-"touched_fast"}, ...,
-"collisions": rule}``.
+For the right hand on torso and head, low and high resolution, under each collision rule, every
+taxel gets one class (``selftouch.simulation.reachability_table``): ``pen-rest`` (some posture
+held still makes the pen touch it), ``other-link-rest`` (another geom of the hand, at rest),
+``movement`` (touched by movements only) or ``never``. The static search is
+``simulation.reachability.static_search`` (sampling, refinement and inverse kinematics of the pen
+tip; no geom of the arm more than 7 mm deep); the movement search is
+``simulation.reachability.movement_search``: ``--movements`` noisy physical movements (motor noise
+0.01 rad, the default) in blocks of ``--block``, to targets uniform over the joint limits, within
+1 rad of home, and steps of 0.15 rad from commands that touched, then ``--directed`` movements
+searching as goal babbling would for the taxels not found yet (the stored touch nearest to a
+missing taxel plus 0.02-0.1 rad of noise). The table is written to
+``src/selftouch/simulation/data/reachability.json`` with, per block, the taxels first touched in
+it and how many of them no posture at rest reaches (the budget is enough when the last blocks add
+none). ``--from-table`` prints the shipped
+table without computing. The LAST line is one JSON object: ``{"torso-low": {"taxels",
+"reachable", "never_touched", "classes"}, ..., "collisions": "hand", "collisions-all": {...},
+"task_version": ...}`` (the top-level settings are the default collision rule, ``hand``).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import time
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from selftouch.simulation import make_nao_task
-from selftouch.simulation.reachability import static_reachability, touched_by_movements
+from selftouch.simulation import TASK_VERSION, make_nao_task
+from selftouch.simulation.reachability import movement_search, static_search
+from selftouch.simulation.reachability_table import TABLE_FILE, load_table, setting_key
+
+OUT = Path(__file__).resolve().parents[1] / "src" / "selftouch" / "simulation" / "data" / TABLE_FILE
+SETTINGS = [(p, r) for p in ("torso", "head") for r in ("low", "high")]
+
+
+def measure(
+    part: str, resolution: str, collisions: str, args: argparse.Namespace, old: dict[str, Any]
+) -> dict[str, Any]:
+    """One setting's classes, saturation curve and seconds."""
+    task = make_nao_task(part=part, resolution=resolution, collisions=collisions)
+    static_rng, movement_rng = np.random.default_rng(args.seed).spawn(2)
+    start = time.perf_counter()
+    entry = old.get(setting_key("right", part, resolution, collisions))
+    if args.reuse_static and entry is not None:  # the static search is deterministic given seed
+        by_pen = np.array([c == "pen-rest" for c in entry["classes"]])
+        by_other = np.array([c == "other-link-rest" for c in entry["classes"]])
+    else:
+        by_pen, by_other = static_search(task, rng=static_rng)
+    static_s = time.perf_counter() - start
+    counts, first = movement_search(
+        task,
+        rng=movement_rng,
+        n_movements=args.movements,
+        block=args.block,
+        directed=args.directed,
+        known=by_pen | by_other,
+    )
+    moved = counts > 0
+    blocks = -(-(args.movements + args.directed) // args.block)
+    at_rest = by_pen | by_other
+    # saturation: per block, the taxels first touched in it, and those among them no static
+    # posture reaches (the ones the movement search adds to the table)
+    new = [int((first == b).sum()) for b in range(blocks)]
+    beyond = [int(((first == b) & ~at_rest).sum()) for b in range(blocks)]
+    classes = np.where(
+        by_pen,
+        "pen-rest",
+        np.where(by_other, "other-link-rest", np.where(moved, "movement", "never")),
+    )
+    return {
+        "hand": "right",
+        "part": part,
+        "resolution": resolution,
+        "collisions": collisions,
+        "classes": [str(c) for c in classes],
+        "movement_touches": [int(c) for c in counts],
+        "new_per_block": new,
+        "new_beyond_rest_per_block": beyond,
+        "movements": args.movements,
+        "directed": args.directed,
+        "static_seconds": round(static_s, 1),
+        "movement_seconds": round(time.perf_counter() - start - static_s, 1),
+    }
+
+
+def write(table: dict[str, Any], out: Path) -> None:
+    """Write the table atomically."""
+    tmp = out.with_suffix(".tmp")
+    tmp.write_text(json.dumps(table, indent=1) + "\n", encoding="utf-8")
+    os.replace(tmp, out)
+
+
+def summary(entry: dict[str, Any]) -> dict[str, Any]:
+    """``taxels``, ``reachable``, ``never_touched`` and the count per class of one setting."""
+    classes = entry["classes"]
+    never = [i for i, c in enumerate(classes) if c == "never"]
+    counts = {c: classes.count(c) for c in ("pen-rest", "other-link-rest", "movement", "never")}
+    return {
+        "taxels": len(classes),
+        "reachable": len(classes) - len(never),
+        "never_touched": never,
+        "classes": counts,
+    }
 
 
 def main() -> None:
-    """Measure and print the reachability table and the JSON line."""
+    """Regenerate (or read) the table and print it with the JSON line."""
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--collisions", choices=("hand", "all"), default="hand")
-    parser.add_argument("--targets", type=int, default=2000)
+    parser.add_argument("--movements", type=int, default=3000)
+    parser.add_argument("--block", type=int, default=500)
     parser.add_argument("--seed", type=int, default=0)
-    args = parser.parse_args()
-    result: dict[str, object] = {}
-    print(
-        f"{'part-res':>10} {'taxels':>6} {'static':>6} {'physical':>8} {'fast':>5} "
-        f"{'static s':>8}  static-unreachable taxels"
+    parser.add_argument("--collisions", nargs="+", choices=("hand", "all"), default=["hand", "all"])
+    parser.add_argument("--directed", type=int, default=2000)
+    parser.add_argument("--parts", nargs="+", default=[f"{p}-{r}" for p, r in SETTINGS])
+    parser.add_argument(
+        "--reuse-static",
+        action="store_true",
+        help="take the at-rest classes from the current table (same seed: the same result)",
     )
-    for part in ("torso", "head"):
-        for resolution in ("low", "high"):
-            task = make_nao_task(
-                part=part, resolution=resolution, collisions=args.collisions, motor_noise=0.0
-            )
-            start = time.perf_counter()
-            static = static_reachability(task, rng=np.random.default_rng(args.seed))
-            seconds = time.perf_counter() - start
-            touched = {}
-            for mode in ("physical", "fast"):
-                counts = sum(
-                    touched_by_movements(
-                        task,
-                        rng=np.random.default_rng(args.seed),
-                        n_targets=args.targets,
-                        mode=mode,
-                        targets=targets,
-                    )
-                    for targets in ("uniform", "home")
-                )
-                touched[mode] = counts > 0
-            name = f"{part}-{resolution}"
-            # a movement's final posture touching a taxel is itself a static posture touching it
-            searched = static.copy()
-            static = static | touched["physical"] | touched["fast"]
-            result[name] = {
-                "taxels": int(static.size),
-                "reachable_static": int(static.sum()),
-                "static_search": int(searched.sum()),
-                "touched_physical": int(touched["physical"].sum()),
-                "touched_fast": int(touched["fast"].sum()),
-            }
-            missing = np.flatnonzero(~static)
-            shown = " ".join(map(str, missing[:20])) + (" ..." if missing.size > 20 else "")
-            print(
-                f"{name:>10} {static.size:6d} {static.sum():6d} {touched['physical'].sum():8d} "
-                f"{touched['fast'].sum():5d} {seconds:8.2f}  {shown}"
-            )
-            beyond = (touched["physical"] | touched["fast"]) & ~searched
-            if beyond.any():
+    parser.add_argument("--out", type=Path, default=OUT)
+    parser.add_argument("--from-table", action="store_true", help="print the shipped table")
+    args = parser.parse_args()
+    try:
+        old = json.loads(OUT.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        old = {}
+    if old.get("task_version") != TASK_VERSION:
+        old = {}
+    if args.from_table:
+        table = load_table()
+    else:
+        table = {
+            "task_version": TASK_VERSION,
+            "method": (
+                "static_search(seed spawn 0: 1000 samples, 4 refinements, IK of the pen tip) + "
+                f"movement_search(seed spawn 1: {args.movements} noisy physical movements, then "
+                f"{args.directed} directed ones, blocks of {args.block}); "
+                f"benchmarks/reachability.py --seed {args.seed}; each setting records its own "
+                "budget (movements, directed)"
+            ),
+            # settings not measured now (--parts, --collisions) keep their current entries
+            "settings": dict(old.get("settings", {})),
+        }
+        for collisions in args.collisions:
+            for part, resolution in SETTINGS:
+                if f"{part}-{resolution}" not in args.parts:
+                    continue
+                entry = measure(part, resolution, collisions, args, old.get("settings", {}))
+                table["settings"][setting_key("right", part, resolution, collisions)] = entry
+                write(table, args.out)  # after each setting: a long run keeps what it measured
                 print(
-                    f"{'':>10} touched by movements but not found statically: {list(np.flatnonzero(beyond))}"
+                    f"{part}-{resolution} @{collisions}: static {entry['static_seconds']} s, "
+                    f"movements {entry['movement_seconds']} s; newly touched per block "
+                    f"{entry['new_per_block']}, of them not found at rest "
+                    f"{entry['new_beyond_rest_per_block']}",
+                    flush=True,
                 )
-    result["collisions"] = args.collisions
+    print(f"task version {table['task_version']}")
+    print(
+        f"{'setting':>18} {'taxels':>6} {'pen':>4} {'other':>5} {'moves':>5} {'never':>5}  "
+        "never-touched taxels"
+    )
+    result: dict[str, Any] = {}
+    for key, entry in table["settings"].items():
+        s = summary(entry)
+        c = s["classes"]
+        shown = " ".join(map(str, s["never_touched"][:24])) + (
+            " ..." if len(s["never_touched"]) > 24 else ""
+        )
+        print(
+            f"{key:>18} {s['taxels']:6d} {c['pen-rest']:4d} {c['other-link-rest']:5d} "
+            f"{c['movement']:5d} {c['never']:5d}  {shown}"
+        )
+        name = f"{entry['part']}-{entry['resolution']}"
+        if entry["collisions"] == "hand":
+            result[name] = s
+        else:
+            result.setdefault(f"collisions-{entry['collisions']}", {})[name] = s
+    result["collisions"] = "hand"
+    result["task_version"] = table["task_version"]
     print(json.dumps(result))
 
 

@@ -266,3 +266,19 @@ def test_nao_body_small_study(tmp_path):
             assert meta["versions"]["mujoco"] and meta["env_version"] == space["env_version"]
             q = np.load(d / "dataset.npz")["q"]
             assert q.shape[1] == motor_dim
+
+
+@pytest.mark.parametrize(("part", "collisions"), [("torso", "hand"), ("head", "all")])
+def test_taxels_csv_marks_exactly_the_tables_never_touched_taxels(tmp_path, part, collisions):
+    from selftouch.experiments.config import ExperimentConfig
+    from selftouch.experiments.storage import _task_files
+    from selftouch.simulation.reachability_table import taxel_classes
+
+    config = ExperimentConfig(part=part, collisions=collisions)
+    _task_files(config, tmp_path)
+    taxels = pd.read_csv(tmp_path / "taxels.csv")
+    classes = taxel_classes("right", part, "low", collisions)
+    assert classes is not None
+    never = [i for i, c in enumerate(classes) if c == "never"]
+    assert taxels.loc[~taxels["reachable"].astype(bool), "taxel"].tolist() == never
+    assert taxels["reachable"].notna().all()

@@ -7,7 +7,7 @@ import pandas as pd
 from synthetic_results import write_experiment, write_study_json
 
 from selftouch.plots import all_findings, load_results
-from selftouch.plots.load import _observed_reachable
+from selftouch.plots.load import _touched_unreachable
 
 
 def _do_noise_study(root, wide_skill: float):
@@ -41,7 +41,7 @@ def test_do_gain_against_a_dgb_that_explores_as_widely(tmp_path):
     assert len(weak) == 1 and weak[0].verdict == "does not hold"  # DO clearly gains over it
 
 
-def test_reachability_counts_a_touched_taxel_as_reachable():
+def test_a_touched_never_taxel_is_a_warning_not_a_correction():
     taxels = pd.DataFrame(
         {
             "experiment": ["a", "a", "a", "b", "b"],
@@ -52,10 +52,10 @@ def test_reachability_counts_a_touched_taxel_as_reachable():
     tests = pd.DataFrame({"experiment": ["a", "a", "b"], "reached": [1, -1, 0]})
 
     class E:
-        def __init__(self, name, task):
-            self.name, self.task, self.config = name, task, {"collisions": "hand"}
+        def __init__(self, name):
+            self.name = name
 
-    out = _observed_reachable(taxels, tests, [E("a", "t"), E("b", "other")])
-    got = out["reachable"].tolist()
-    assert got[:3] == [False, True, True]  # a touched taxel 1; nothing touched 0
-    assert got[3] is True and out["reachable"].isna().tolist()[4]  # b touched 0; unknown stays
+    warnings = _touched_unreachable(taxels, tests, [E("a"), E("b")])
+    assert len(warnings) == 2  # a touched taxel 1, b taxel 0: both marked never touched
+    assert warnings[0].startswith("Experiment a: evaluation tries touched taxels [1]")
+    assert _touched_unreachable(taxels, tests.iloc[1:2], [E("a"), E("b")]) == []

@@ -72,3 +72,36 @@ def test_touched_by_movements_counts_each_observed_touch(task):
 def test_bad_arguments_name_themselves(task, call, message):
     with pytest.raises(ParameterError, match=re.escape(message)):
         call(task)
+
+
+def test_the_shipped_table_is_of_the_current_task_version():
+    from selftouch.simulation.reachability_table import load_table
+    from selftouch.simulation.task import TASK_VERSION
+
+    table = load_table()
+    assert table["task_version"] == TASK_VERSION, (
+        "the reachability table is stale: run `python benchmarks/reachability.py`"
+    )
+
+
+def test_the_table_covers_the_paper_settings_with_one_class_per_taxel():
+    from selftouch.simulation.reachability_table import TAXEL_CLASSES, taxel_classes
+
+    for part in ("torso", "head"):
+        for resolution in ("low", "high"):
+            task = make_nao_task(part=part, resolution=resolution, motor_noise=0.0)
+            for collisions in ("hand", "all"):
+                classes = taxel_classes("right", part, resolution, collisions)
+                assert classes is not None and len(classes) == task.observation_space.n_taxels
+                assert set(classes) <= set(TAXEL_CLASSES)
+                assert "pen-rest" in classes  # the home posture rests the pen on the skin
+    assert taxel_classes("left", "torso", "low", "hand") is None  # not computed: unknown
+
+
+def test_movement_search_is_seeded_and_records_first_blocks(task):
+    from selftouch.simulation.reachability import movement_search
+
+    counts, first = movement_search(task, rng=np.random.default_rng(0), n_movements=30, block=10)
+    again = movement_search(task, rng=np.random.default_rng(0), n_movements=30, block=10)
+    assert np.array_equal(counts, again[0]) and np.array_equal(first, again[1])
+    assert np.array_equal(first >= 0, counts > 0) and first.max() <= 2

@@ -39,7 +39,7 @@ from selftouch.experiments.results import (
 )
 from selftouch.experiments.study import StudyConfig
 from selftouch.experiments.trial import TrialResult, make_environment, trial_seed
-from selftouch.experiments.variants import config_hash, hashed_data, task_version
+from selftouch.experiments.variants import config_hash, hashed_data
 
 __all__ = [
     "write_trial",
@@ -272,22 +272,20 @@ def _task_files(config: ExperimentConfig, directory: Path) -> None:
 
 
 def _reachability(config: ExperimentConfig, env: Any, n_taxels: int) -> list[Any]:
-    """Per taxel: whether some static posture makes the acting hand touch it (None: unknown).
+    """Per taxel: whether the shipped reachability table counts it reachable (None: unknown).
 
-    Measured once per (hand, part, resolution, collision rule, task version) in a process, with a
-    fixed seed, so every experiment of a task gets the same table.
+    The table (:mod:`selftouch.simulation.reachability_table`) is computed once by
+    ``benchmarks/reachability.py``; a setting it lacks (the left hand, the wrists, the toy body) or
+    a table of another task version is unknown.
     """
     if config.body != "nao":
         return [None] * n_taxels
-    key = (config.hand, config.part, config.resolution, config.collisions, task_version("nao"))
-    if key not in _REACHABLE:
-        from selftouch.simulation.reachability import reachable_taxels
+    from selftouch.simulation.reachability_table import table_reachable
 
-        _REACHABLE[key] = [bool(v) for v in reachable_taxels(env, rng=np.random.default_rng(0))]
-    return list(_REACHABLE[key])
-
-
-_REACHABLE: dict[tuple[str, ...], list[bool]] = {}
+    reachable = table_reachable(config.hand, config.part, config.resolution, config.collisions)
+    if reachable is None or len(reachable) != n_taxels:
+        return [None] * n_taxels
+    return list(reachable)
 
 
 def default_results_dir(study: StudyConfig, root: str | Path = "results") -> Path:

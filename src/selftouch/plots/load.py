@@ -412,9 +412,9 @@ def load_results(results_dir: str | Path) -> Results:
         experiments=experiments,
         metrics=metrics.reset_index(drop=True),
         tests=tests,
-        taxels=_observed_reachable(taxels, tests, experiments),
+        taxels=taxels,
         skipped=skipped,
-        warnings=warnings,
+        warnings=[*warnings, *_touched_unreachable(taxels, tests, experiments)],
         study=study,
         whole_body=whole,
         modules=_concat(frames["modules"], [*_TAGS, *results_format.MODULES_COLUMNS]),
@@ -426,28 +426,26 @@ def load_results(results_dir: str | Path) -> Results:
     )
 
 
-def _observed_reachable(
+def _touched_unreachable(
     taxels: pd.DataFrame, tests: pd.DataFrame, experiments: list[Experiment]
-) -> pd.DataFrame:
-    """``taxels`` with ``reachable`` also true for every taxel some evaluation try touched.
-
-    ``taxels.csv`` records a sampled static search (a lower bound); a taxel that a try of any
-    trial of the same task and collision rule touched is reachable by that very posture.
-    """
+) -> list[str]:
+    """One warning per experiment whose evaluation tries touched a taxel that ``taxels.csv`` (the
+    shipped reachability table) marks never touched: the table is then incomplete."""
     if taxels.empty or tests.empty:
-        return taxels
-    body = {e.name: (e.task, e.config.get("collisions")) for e in experiments}
+        return []
+    out = []
     hit = tests[tests["reached"] >= 0]
-    touched: dict[Any, set[int]] = {}
-    for name, reached in hit.groupby("experiment")["reached"]:
-        touched.setdefault(body.get(str(name)), set()).update(int(t) for t in reached.unique())
-    seen = [
-        int(t) in touched.get(body.get(str(x)), set())
-        for x, t in zip(taxels["experiment"], taxels["taxel"], strict=True)
-    ]
-    reachable = taxels["reachable"].astype("boolean")
-    known_seen = pd.array(seen, dtype="boolean") & reachable.notna().to_numpy()
-    return taxels.assign(reachable=reachable.mask(known_seen, True))
+    for e in experiments:
+        rows = taxels[taxels["experiment"] == e.name]
+        never = set(rows.loc[rows["reachable"].astype("boolean").eq(False).fillna(False), "taxel"])
+        seen = set(hit.loc[hit["experiment"] == e.name, "reached"].astype(int))
+        if bad := sorted(int(t) for t in seen & {int(t) for t in never}):
+            out.append(
+                f"Experiment {e.name}: evaluation tries touched taxels {bad}, which the "
+                "reachability table marks never touched; the table is incomplete (regenerate it "
+                "with benchmarks/reachability.py)."
+            )
+    return out
 
 
 def _sort(experiments: list[Experiment], strategy_key: Callable[[Experiment], Any]) -> None:
