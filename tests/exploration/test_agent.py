@@ -61,7 +61,15 @@ def test_counts_and_records(name):
     assert seen == records and len(records) == n == agent.iteration
     assert [r.iteration for r in records] == list(range(1, n + 1))
     assert sum(r.movements for r in records) == agent.movements == records[-1].total_movements
-    assert sum(r.touches for r in records) == agent.touches == len(agent.database)
+    assert sum(r.touches for r in records) == agent.touches
+    do = get_strategy(name).direct_optimization
+    if do is not None and do.memory == "best":  # the paper's DO keeps one touch per iteration
+        explore = [r for r in records if r.phase == "explore"]
+        kept = sum(r.touches for r in records if r.phase == "bootstrap")
+        assert len(agent.database) == kept + sum(r.touch is not None for r in explore)
+        assert len(agent.database) < agent.touches
+    else:
+        assert agent.touches == len(agent.database)
     low, high = agent.action_space.low, agent.action_space.high
     phases = [r.phase for r in records]
     if get_strategy(name).goal_babbling:

@@ -121,7 +121,7 @@ def test_unreachable_taxels_are_marked(results) -> None:
     tax = results.taxels_of(results.experiment("right-torso-low__rgb"))
     want = tax.set_index("taxel").loc[list(UNREACHABLE_TORSO), ["u", "v"]].to_numpy() * 100
     assert squares and np.allclose(np.asarray(squares[-1].get_offsets()), want)
-    assert "never touched (reachability table)" in _texts(fig)
+    assert "never touched (table)" in _texts(fig)
 
 
 def test_observation_space_names_its_60_percent_count(results) -> None:

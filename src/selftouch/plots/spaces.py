@@ -132,7 +132,7 @@ def plot_observation_space(
         if any_unreachable:
             handles.append(
                 _marker(
-                    "never touched (reachability table)",
+                    "never touched (table)",
                     marker="s",
                     markersize=6,
                     markerfacecolor="none",
@@ -408,7 +408,7 @@ def plot_taxel_difficulty(
                     "test taxel", marker="o", markersize=4, color="0.5", markeredgecolor="black"
                 ),
                 _marker(
-                    "never touched (reachability table)",
+                    "never touched (table)",
                     marker="s",
                     markersize=6,
                     markerfacecolor="none",
