@@ -17,7 +17,7 @@ JOINTS = "['RShoulderPitch', 'RShoulderRoll', 'RElbowYaw', 'RElbowRoll', 'RWrist
 
 @pytest.fixture(scope="module")
 def env():
-    return SelfTouchEnv(part="torso")
+    return SelfTouchEnv(part="torso", action="absolute")
 
 
 @pytest.mark.parametrize(
@@ -43,7 +43,7 @@ def env():
             "None. Got 0 instead.",
         ),
         (
-            {"max_steps": 3},
+            {"action": "absolute", "max_steps": 3},
             "The 'max_steps' parameter of SelfTouchEnv must be 1 or None with action='absolute'",
         ),
         (
@@ -139,7 +139,7 @@ def test_integer_like_targets_are_accepted(env):
 
 
 def test_step_outside_an_episode_raises_reset_needed():
-    env = SelfTouchEnv()
+    env = SelfTouchEnv(action="absolute")
     with pytest.raises(ResetNeeded, match=re.escape("step() called before reset().")):
         env.step(np.zeros(5))
     env.reset(seed=0)

@@ -1,5 +1,6 @@
 """SelfTouchEnv: the Gymnasium and Stable-Baselines3 checkers, goals, rewards, episodes, seeding."""
 
+import warnings
 import numpy as np
 import pytest
 
@@ -15,10 +16,11 @@ NOISELESS = {"task_options": {"motor_noise": 0.0}}  # movements exactly repeatab
 MODES = [
     {},
     {"reward_type": "dense"},
-    {"action": "delta"},
+    {"action": "absolute"},
     {"action": "delta", "reward_type": "dense", "observe_tip": True, "observe_taxels": True},
     {"part": "head", "observe_taxels": True, "render_mode": "rgb_array", "width": 64, "height": 48},
     {"hand": "left", "part": "torso", "targets": "test", "distance_threshold": 0.05},
+    {"action": "absolute", "reward_type": "dense", "observe_tip": True},
 ]
 
 
@@ -78,10 +80,15 @@ def test_compute_reward_equals_step_rewards_vectorised(action, reward_type):
 
 
 def test_a_miss_is_flagged_and_its_goal_is_no_real_goal():
-    env = SelfTouchEnv(part="torso")
-    obs, _ = env.reset(seed=0)
+    env = SelfTouchEnv(part="torso", action="absolute")
+    obs, info = env.reset(seed=0)
+    assert info["error"] == env.miss_error and not info["is_success"]  # numeric at reset too
     obs, reward, terminated, truncated, info = env.step(np.zeros(5))  # arm down: a miss
-    assert not info["touched"] and info["taxel"] == -1 and info["error"] is None
+    assert not info["touched"] and info["taxel"] == -1 and not info["is_success"]
+    space = env.task.observation_space
+    worst = max(space.taxel_error(i, j) for i in range(space.n_taxels) for j in range(i))
+    assert info["error"] == env.miss_error > worst  # numeric, worse than any touch
+    assert env.miss_error == pytest.approx(np.linalg.norm(space.high - space.low))
     assert obs["observation"][-1] == 0.0 and reward == -1.0
     miss = obs["achieved_goal"][UV]
     np.testing.assert_array_equal(miss, env.task.observation_space.low - 1.0)
@@ -93,7 +100,7 @@ def test_home_reach_succeeds_on_its_own_taxel_with_near_zero_dense_reward():
     task = SelfTouchEnv(**NOISELESS).task
     home_taxel = task.execute(task.action_space.home).taxel
     for reward_type, expected in (("sparse", 0.0), ("dense", None)):
-        env = SelfTouchEnv(reward_type=reward_type, **NOISELESS)
+        env = SelfTouchEnv(reward_type=reward_type, action="absolute", **NOISELESS)
         obs, _ = env.reset(seed=0, options={"target": home_taxel})
         obs, reward, terminated, truncated, info = env.step(env.task.action_space.home)
         assert terminated and not truncated
@@ -172,9 +179,34 @@ def test_the_task_draws_from_the_env_generator_when_it_can():
 
 
 def test_registered_id_makes_the_env_with_kwargs():
-    env = gym.make(ENV_ID, part="head", action="delta", reward_type="dense")
+    env = gym.make(ENV_ID, part="head", action="absolute", reward_type="dense")
     assert isinstance(env.unwrapped, SelfTouchEnv)
-    assert env.unwrapped.action_mode == "delta" and env.unwrapped.task.part == "head"
+    assert env.unwrapped.action_mode == "absolute" and env.unwrapped.task.part == "head"
     obs, _ = env.reset(seed=0)
     assert env.observation_space.contains(obs)
     env.close()
+
+
+def test_make_gives_fetch_conventions_delta_actions_a_time_limit_and_info_every_step():
+    env = gym.make(ENV_ID)
+    assert isinstance(env, gym.wrappers.TimeLimit) and env.spec.max_episode_steps == 5
+    assert env.unwrapped.action_mode == "delta"
+    assert env.action_space == gym.spaces.Box(-1.0, 1.0, (5,), np.float32)
+    _, info = env.reset(seed=0)
+    infos = [info]
+    done, steps = False, 0
+    while not done:
+        _, _, terminated, truncated, info = env.step(env.action_space.sample())
+        infos.append(info)
+        done, steps = terminated or truncated, steps + 1
+    assert steps == 5 and truncated and not terminated
+    for info in infos:
+        assert isinstance(info["is_success"], bool)
+        assert isinstance(info["error"], float) and np.isfinite(info["error"])
+    env.close()
+
+
+def test_check_env_on_the_registered_env_raises_no_warning():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(gym.make(ENV_ID).unwrapped)

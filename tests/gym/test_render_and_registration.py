@@ -1,11 +1,11 @@
 """Rendering with highlighted taxels; registration by entry point; the vector entry point."""
 
-import importlib.metadata
 import json
 import os
 import subprocess
 import sys
 import textwrap
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -27,6 +27,7 @@ def _colour_pixels(image, rgb):
 def test_rgb_array_shows_the_touched_and_goal_taxels():
     env = SelfTouchEnv(
         part="torso",
+        action="absolute",
         render_mode="rgb_array",
         width=320,
         height=240,
@@ -77,23 +78,18 @@ def test_env_ids_follow_the_task_version():
         env_id("old")
 
 
-def test_installed_distribution_declares_the_entry_point():
-    entry_points = importlib.metadata.entry_points(group="gymnasium.envs", name="selftouch")
-    assert [e.value for e in entry_points] == ["selftouch.gym.registration:register_envs"], (
-        "reinstall selftouch (pip install -e .) so that its metadata has the entry point"
-    )
-
-
-def test_gymnasium_make_in_a_fresh_process_needs_no_selftouch_import():
+def test_registration_as_gymnasium_packages_do_it_in_a_fresh_process():
     code = textwrap.dedent(
         f"""
         import json, sys
         import gymnasium as gym
-        registered = {ENV_ID!r} in gym.registry
-        env_loaded = "selftouch.gym.env" in sys.modules  # registering must stay cheap
+        module_form = gym.make("selftouch.gym:{ENV_ID}", width=64, height=48)  # imports selftouch.gym
+        env_loaded = "selftouch.gym.env" in sys.modules
+        import selftouch.gym
+        gym.register_envs(selftouch.gym)
         env = gym.make({ENV_ID!r}, render_mode="rgb_array", width=64, height=48)
         env.reset(seed=0)
-        print(json.dumps([registered, env_loaded, list(env.render().shape)]))
+        print(json.dumps([type(module_form).__name__, env_loaded, list(env.render().shape)]))
         """
     )
     environment = {k: v for k, v in os.environ.items() if k != "PYTHONSTARTUP"}
@@ -101,9 +97,13 @@ def test_gymnasium_make_in_a_fresh_process_needs_no_selftouch_import():
         [sys.executable, "-c", code], capture_output=True, text=True, env=environment, timeout=120
     )
     assert run.returncode == 0, run.stderr
-    assert json.loads(run.stdout.strip().splitlines()[-1]) == [True, False, [48, 64, 3]], (
-        "the installed selftouch has no registration hook: reinstall it (pip install -e .)"
-    )
+    assert json.loads(run.stdout.strip().splitlines()[-1]) == ["TimeLimit", True, [48, 64, 3]]
+
+
+def test_no_interpreter_start_hook_is_shipped():
+    root = Path(__file__).resolve().parents[2]
+    assert not (root / "setup.py").exists() and not list((root / "src").glob("*.py"))
+    assert "gymnasium.envs" not in (root / "pyproject.toml").read_text(encoding="utf-8")
 
 
 def test_vector_entry_point_shares_one_body_and_is_seeded():
@@ -115,6 +115,8 @@ def test_vector_entry_point_shares_one_body_and_is_seeded():
     again, _ = SelfTouchVectorEnv(3, part="head", action="delta").reset(seed=7)
     np.testing.assert_array_equal(obs["desired_goal"], again["desired_goal"])
     assert obs["desired_goal"].shape == (3, 5) and len(set(info["target_taxel"])) > 1
+    assert vec.envs[0].max_steps == 5  # the registered time limit
+    assert gym.make_vec(ENV_ID, num_envs=1, max_episode_steps=3).envs[0].max_steps == 3
     for _ in range(6):  # past the end of the 5-step episodes: autoreset
         obs, reward, terminated, truncated, info = vec.step(vec.action_space.sample())
     assert reward.shape == (3,)

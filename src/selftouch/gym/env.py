@@ -5,11 +5,12 @@ draws the target (uniformly, from the generator that ``reset(seed=...)`` owns) a
 commanded posture at the home posture; every ``step`` runs one movement of the protocol (from the
 task's start posture to a joint target) and counts as one movement on the body.
 
+- ``action="delta"`` (default, as Fetch and MIMo): the action is a ``Box(-1, 1)`` scaled by
+  ``max_delta`` (rad) into a change of the commanded posture; an episode is ``max_steps`` movements
+  (default 5) from the home posture, never terminated early, truncated after the last (as Fetch is,
+  by its time limit; ``gymnasium.make`` also wraps the registered ``TimeLimit`` of 5 steps).
 - ``action="absolute"``: the action is the joint target itself, a ``Box`` of the joint limits (rad,
   out-of-range values clipped and named in ``info["clipped"]``); an episode is one movement.
-- ``action="delta"``: the action is a ``Box(-1, 1)`` scaled by ``max_delta`` (rad) into a change of
-  the commanded posture; an episode is ``max_steps`` movements (default 5) from the home posture,
-  never terminated early, truncated after the last (as Fetch is, by its time limit).
 
 Observation (a ``Dict``): ``observation`` = the commanded posture (rad), optionally the pen-tip
 position (``observe_tip``, m, in the target part's link frame) and the activated-taxel vector of the
@@ -17,7 +18,8 @@ target part (``observe_taxels``, 0/1), and last a touch flag (1.0 when the movem
 target part with the acting hand, 0.0 after a miss and at reset); ``achieved_goal`` and
 ``desired_goal`` are the goal vectors of :mod:`selftouch.gym.goal` (a miss has the sentinel there).
 ``info`` holds ``touched``, ``is_success``, ``taxel`` (-1 after a miss), ``target_taxel``, ``error``
-(m, the task's metric, None after a miss), ``clipped`` and ``steps``.
+(m, the task's metric; after a miss and at reset :attr:`SelfTouchEnv.miss_error`, larger than any
+touch's error), ``clipped`` and ``steps``, on every step and reset.
 
 Deviation from the original system: the paper's learner never saw a reward; the rewards here exist
 for reinforcement learning only (see :mod:`selftouch.gym.goal`).
@@ -38,6 +40,7 @@ from gymnasium import logger, spaces
 
 from selftouch.gym.goal import GOAL_DIM, TIP_BOUND, GoalRule
 from selftouch.gym.kinematics import PenTip
+from selftouch.gym.registration import DEFAULT_MAX_STEPS
 from selftouch.robot.nao import NAO
 from selftouch.simulation.body import ReachOutcome
 from selftouch.simulation.task import TASK_VERSION, SelfTouchTask, make_nao_task
@@ -45,8 +48,6 @@ from selftouch.validation import Interval, Options, ParameterError
 
 __all__ = ["SelfTouchEnv", "ResetNeeded", "DEFAULT_MAX_STEPS", "DEFAULT_MAX_DELTA"]
 
-#: Movements per episode in delta mode.
-DEFAULT_MAX_STEPS = 5
 #: Largest joint change (rad) per delta step (action 1.0).
 DEFAULT_MAX_DELTA = 0.25
 _RESET_OPTIONS = ("target",)
@@ -90,11 +91,13 @@ class SelfTouchEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         resolution: skin resolution, ``"low"`` or ``"high"``.
         mode: motion mode, ``"fast"`` or ``"physical"``; ``None``: the task's default.
         targets: ``"all"`` draws target taxels among all taxels, ``"test"`` among the test taxels.
-        action: ``"absolute"`` (joint targets, rad) or ``"delta"`` (normalised posture changes).
+        action: ``"delta"`` (normalised posture changes, default) or ``"absolute"`` (joint targets,
+            rad).
         reward_type: ``"sparse"`` (-1/0) or ``"dense"`` (minus the pen tip's distance, m).
         distance_threshold: sparse success radius in the projection (m); ``None``: half the smallest
             distance between two taxels, i.e. success = the target taxel itself was touched.
-        max_steps: movements per episode in delta mode (absolute mode: always 1).
+        max_steps: movements per episode in delta mode (absolute mode: always 1). Through
+            ``gymnasium.make`` pass ``max_episode_steps`` too when it exceeds 5 (the TimeLimit).
         max_delta: joint change (rad) of a delta action of 1.0.
         observe_tip: add the pen-tip position to ``observation``.
         observe_taxels: add the target part's activated-taxel vector to ``observation``.
@@ -106,8 +109,8 @@ class SelfTouchEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         task_options: further keyword arguments of ``make_nao_task`` (e.g. motor noise).
     """
 
-    metadata = {
-        "render_modes": ["rgb_array", "human"],
+    metadata = {  # "human" only where a window can open (so check_env passes on a server)
+        "render_modes": ["rgb_array", "human"] if _display_available() else ["rgb_array"],
         "render_fps": 4,
         "task_version": TASK_VERSION,
     }
@@ -120,7 +123,7 @@ class SelfTouchEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         resolution: str = "low",
         mode: str | None = None,
         targets: str = "all",
-        action: str = "absolute",
+        action: str = "delta",
         reward_type: str = "sparse",
         distance_threshold: float | None = None,
         max_steps: int | None = None,
@@ -155,6 +158,11 @@ class SelfTouchEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         _check("max_delta", max_delta, Interval(float, 0, 10, "right"))
         _check("observe_tip", observe_tip, Options((False, True)))
         _check("observe_taxels", observe_taxels, Options((False, True)))
+        if render_mode == "human" and not _display_available():
+            raise gym_error.DependencyNotInstalled(
+                "render_mode='human' opens a MuJoCo viewer window and needs a display (DISPLAY "
+                "is not set); on a machine without a screen use render_mode='rgb_array'."
+            )
         _check("render_mode", render_mode, Options((None, *self.metadata["render_modes"])))
         _check("width", width, Interval(int, 1, 1600))
         _check("height", height, Interval(int, 1, 1200))
@@ -167,11 +175,6 @@ class SelfTouchEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             raise ParameterError(
                 f"The 'task_options' parameter of SelfTouchEnv must be a dict or None. "
                 f"Got {type(task_options).__name__} instead."
-            )
-        if render_mode == "human" and not _display_available():
-            raise gym_error.DependencyNotInstalled(
-                "render_mode='human' opens a MuJoCo viewer window and needs a display (DISPLAY "
-                "is not set); on a machine without a screen use render_mode='rgb_array'."
             )
         if task is None:
             kwargs: dict[str, Any] = {
@@ -197,8 +200,8 @@ class SelfTouchEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self._candidates = np.array(
             space.test_taxels if targets == "test" else range(space.n_taxels), dtype=np.int64
         )
+        gaps = np.linalg.norm(space.taxels[:, None] - space.taxels[None], axis=-1)
         if distance_threshold is None:
-            gaps = np.linalg.norm(space.taxels[:, None] - space.taxels[None], axis=-1)
             distance_threshold = 0.5 * float(np.min(gaps[~np.eye(len(gaps), dtype=bool)]))
         self.goal_rule = GoalRule(
             low=space.low,
@@ -209,6 +212,11 @@ class SelfTouchEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self._tip = PenTip(task.body, limb=f"{task.hand[0]}_arm", part=task.part)
         #: ``(n_taxels, 5)`` the desired goal of every taxel
         self.goals = np.column_stack([space.taxels, self._tip.rest_points])
+        graph = space.taxel_distances if space.metric == "graph" else None
+        largest = float(np.max(gaps if graph is None else graph))
+        #: ``info["error"]`` (m) after a miss and at reset: the goal-space diagonal, or the part's
+        #: largest taxel-to-taxel error in the task's metric if larger (never below a touch's error).
+        self.miss_error = max(float(np.linalg.norm(space.high - space.low)), largest)
 
         if action == "absolute":
             self.action_space = spaces.Box(
@@ -384,7 +392,7 @@ class SelfTouchEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
     def _info(self, *, touched: bool, taxel: int, clipped: tuple[str, ...]) -> dict[str, Any]:
         assert self._target is not None
         space = self.task.observation_space
-        error = space.taxel_error(self._target, taxel) if touched else None
+        error = space.taxel_error(self._target, taxel) if touched else self.miss_error
         success = bool(self.goal_rule.success(self._achieved, self.goals[self._target]))
         return {
             "target_taxel": self._target,

@@ -21,6 +21,8 @@ class SelfTouchVectorEnv(SyncVectorEnv):
     Args:
         num_envs: number of sub-environments.
         autoreset_mode: Gymnasium's autoreset mode (default: next step).
+        max_episode_steps: the time limit ``gymnasium.make_vec`` passes (the registered 5): the
+            episode length in delta mode unless ``max_steps`` is given (absolute mode: 1 anyway).
         **kwargs: options of :class:`SelfTouchEnv` (``hand``, ``part``, ``action`` ...).
     """
 
@@ -29,6 +31,7 @@ class SelfTouchVectorEnv(SyncVectorEnv):
         num_envs: int = 1,
         *,
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+        max_episode_steps: int | None = None,
         **kwargs: Any,
     ) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
@@ -38,6 +41,8 @@ class SelfTouchVectorEnv(SyncVectorEnv):
             )
         if "task" in kwargs:
             raise ValueError("SelfTouchVectorEnv builds its own task; do not pass 'task'.")
+        if max_episode_steps is not None and kwargs.get("action", "delta") == "delta":
+            kwargs.setdefault("max_steps", max_episode_steps)
         SelfTouchEnv(**kwargs).close()  # validate the options (clear errors) before building
         task_kwargs: dict[str, Any] = {
             **(kwargs.get("task_options") or {}),
