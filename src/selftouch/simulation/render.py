@@ -4,8 +4,10 @@
 pictures: a copy of its model with visible taxels, the arms drawn see-through (so the pen tip on
 the skin stays in sight), a camera framing the target part, per-taxel colours and rings of dots
 around chosen taxels (the pen tip covers the taxel it touches, so the ring marks it from outside).
-Taxel colours (:data:`TAXEL_COLOURS`): idle yellow, activated red, the touched taxel green,
-enlarged and ringed, a goal taxel blue and enlarged. ``show`` (:func:`render_outcome`), ``replay``
+Taxel colours (:data:`TAXEL_COLOURS`) are the roles of :mod:`selftouch.palette`: idle pale sand,
+other activated taxels orange, the touched taxel green, a goal taxel blue; every marked taxel is
+drawn opaque (also on the see-through arms) and enlarged, the touched one most, and ringed.
+:class:`Overlay` puts the caption and a colour legend inside the requested picture size. ``show`` (:func:`render_outcome`), ``replay``
 (``simulation.replay``) and the Gymnasium env's ``render()`` (``selftouch.gym.scene``) draw with it.
 """
 
@@ -13,7 +15,6 @@ from __future__ import annotations
 
 import dataclasses
 import os
-import textwrap
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -23,17 +24,26 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from selftouch import palette
 from selftouch.simulation.body import Body, ReachOutcome
 from selftouch.simulation.model import build_model, taxel_geom_name
 
-__all__ = ["Ring", "SkinView", "TAXEL_COLOURS", "render_outcome", "visual_model", "camera_view"]
+__all__ = [
+    "Ring",
+    "SkinView",
+    "Overlay",
+    "TAXEL_COLOURS",
+    "render_outcome",
+    "visual_model",
+    "camera_view",
+]
 
-#: RGBA of the taxel states.
+#: RGBA of the taxel states (the roles of :mod:`selftouch.palette`).
 TAXEL_COLOURS: dict[str, tuple[float, float, float, float]] = {
-    "idle": (0.93, 0.80, 0.25, 1.0),
-    "active": (0.85, 0.10, 0.10, 1.0),
-    "touched": (0.10, 0.75, 0.20, 1.0),
-    "goal": (0.15, 0.35, 0.95, 1.0),
+    "idle": palette.RGBA["idle"],
+    "active": palette.RGBA["activated"],
+    "touched": palette.RGBA["touched"],
+    "goal": palette.RGBA["goal"],
 }
 _VIEWS = {
     "torso": {"lookat": (0.06, 0.0, 0.07), "distance": 0.45, "azimuth": 195.0, "elevation": -12.0},
@@ -177,27 +187,34 @@ class SkinView:
         colours: dict[str, np.ndarray] | None = None,
         *,
         default: Sequence[float] = TAXEL_COLOURS["idle"],
-        enlarge: Mapping[str, Sequence[int]] | None = None,
+        enlarge: Mapping[str, Sequence[int] | Mapping[int, float]] | None = None,
         scale: float = 1.6,
+        opaque: Mapping[str, Sequence[int]] | None = None,
     ) -> None:
         """Colour the taxels: ``colours[part]`` is ``(n_taxels, 4)`` RGBA; others get ``default``.
 
-        ``enlarge[part]`` lists taxels drawn ``scale`` times larger in the skin's plane. Arm skin
-        keeps its see-through alpha.
+        ``enlarge[part]`` lists taxels drawn ``scale`` times larger in the skin's plane (a mapping
+        of taxel to its own factor is allowed too). Arm skin keeps its see-through alpha, except
+        the taxels listed in ``opaque[part]``.
         """
         colours = colours or {}
         enlarge = enlarge or {}
+        opaque = opaque or {}
         for part, geoms in self._taxel_geoms.items():
             rgba = np.asarray(colours.get(part, np.tile(default, (len(geoms), 1))), dtype=float)
             if rgba.shape != (len(geoms), 4):
                 raise ValueError(f"colours[{part!r}] must have shape ({len(geoms)}, 4).")
             self.model.geom_rgba[geoms] = rgba
             self.model.geom_rgba[geoms, 3] = np.minimum(self._alpha[geoms], rgba[:, 3])
+            shown = np.asarray(list(opaque.get(part, ())), dtype=int)
+            self.model.geom_rgba[geoms[shown], 3] = rgba[shown, 3]
             self.model.geom_size[geoms] = self._taxel_size[geoms]
-            for i in enlarge.get(part, ()):
+            marked = enlarge.get(part, ())
+            factors = marked if isinstance(marked, Mapping) else dict.fromkeys(marked, scale)
+            for i, factor in factors.items():
                 gid = geoms[i]
                 in_plane = 2 if self.model.geom_type[gid] == mujoco.mjtGeom.mjGEOM_BOX else 1
-                self.model.geom_size[gid, :in_plane] = scale * self._taxel_size[gid, :in_plane]
+                self.model.geom_size[gid, :in_plane] = factor * self._taxel_size[gid, :in_plane]
 
     def highlight(
         self,
@@ -209,22 +226,25 @@ class SkinView:
     ) -> list[Ring]:
         """Paint taxels by state (:data:`TAXEL_COLOURS`); the rings that mark the touched taxel.
 
-        ``activated[part]`` lists taxels drawn red; ``touched`` and ``goal`` are ``(part, taxel)``
-        drawn green and blue, ``scale`` times larger (green over blue when they are the same).
+        ``activated[part]`` lists taxels drawn orange, ``sqrt(scale)`` times larger; ``touched``
+        and ``goal`` are ``(part, taxel)`` drawn green and blue, ``scale`` times larger (green over
+        blue when they are the same). Every marked taxel is opaque, also on a see-through arm.
         """
         activated = activated or {}
         colours = {}
+        enlarge: dict[str, dict[int, float]] = {}
         for part, geoms in self._taxel_geoms.items():
             colours[part] = np.tile(TAXEL_COLOURS["idle"], (len(geoms), 1))
-            colours[part][np.asarray(list(activated.get(part, ())), dtype=int)] = TAXEL_COLOURS[
-                "active"
-            ]
-        enlarge: dict[str, list[int]] = {}
+            active = [int(i) for i in activated.get(part, ())]
+            colours[part][np.asarray(active, dtype=int)] = TAXEL_COLOURS["active"]
+            if active:
+                enlarge[part] = dict.fromkeys(active, float(np.sqrt(scale)))
         for state, mark in (("goal", goal), ("touched", touched)):  # touched drawn over the goal
             if mark is not None and mark[0] in colours:
                 colours[mark[0]][mark[1]] = TAXEL_COLOURS[state]
-                enlarge.setdefault(mark[0], []).append(mark[1])
-        self.paint(colours, enlarge=enlarge, scale=scale)
+                enlarge.setdefault(mark[0], {})[mark[1]] = scale
+        opaque = {part: list(marks) for part, marks in enlarge.items()}
+        self.paint(colours, enlarge=enlarge, scale=scale, opaque=opaque)
         if touched is None or touched[0] not in colours:
             return []
         return [Ring(touched[0], touched[1], TAXEL_COLOURS["touched"])]
@@ -273,6 +293,49 @@ class SkinView:
         for ring in rings:
             self._add_ring(renderer.scene, ring)
         return renderer.render()
+
+    def render_closeup(
+        self,
+        part: str,
+        taxel: int,
+        *,
+        width: int,
+        height: int,
+        distance: float = 0.06,
+        rings: Sequence[Ring] = (),
+    ) -> np.ndarray:
+        """A close-up of a taxel seen along its normal, the arms hidden: what the pen covers."""
+        centre = self.body.taxel_world_positions(part, self._q)[taxel]
+        normal = self.body.taxel_world_normals(part, self._q)[taxel]
+        arms = self._arm_geoms()
+        alpha = self.model.geom_rgba[arms, 3].copy()
+        saved = (self.camera.lookat.copy(), self.camera.distance, self.camera.azimuth)
+        elevation = self.camera.elevation
+        self.model.geom_rgba[arms, 3] = 0.0
+        self.camera.lookat[:] = centre
+        self.camera.distance = distance
+        self.camera.azimuth = float(np.degrees(np.arctan2(-normal[1], -normal[0])))
+        self.camera.elevation = float(np.degrees(np.arcsin(np.clip(-normal[2], -1.0, 1.0))))
+        try:
+            return self.render(rings, width=width, height=height)
+        finally:
+            self.model.geom_rgba[arms, 3] = alpha
+            self.camera.lookat[:], self.camera.distance, self.camera.azimuth = saved
+            self.camera.elevation = elevation
+
+    def _arm_geoms(self) -> np.ndarray:
+        """Ids of every geom the arms carry (links, skin, taxels, pens) in the visual model."""
+        body = self.body
+        arms = set(body.robot.arm_groups)
+        arm_parts = [spec.name for spec in body.robot.skin if spec.group in arms]
+        ids = {int(g) for p in arm_parts for g in self._taxel_geoms[p]}
+        names = {
+            body.model.geom(g).name
+            for g in range(body.model.ngeom)
+            if body.contacts.limb[g] in arms
+        }
+        ids |= {g for g in range(self.model.ngeom) if self.model.geom(g).name in names}
+        return np.array(sorted(ids), dtype=int)
 
     def launch_viewer(self) -> Any:
         """An interactive passive viewer on this view (needs a display); call ``.sync()`` per frame."""
@@ -339,30 +402,169 @@ def render_outcome(
     width: int = 1200,
     height: int = 900,
 ) -> Path:
-    """Render ``body`` at the outcome's final posture, activated taxels highlighted, to a PNG file."""
-    import matplotlib
+    """A ``width x height`` PNG of the outcome's final posture: taxels by role, caption, legend."""
+    from PIL import Image
 
-    matplotlib.use("Agg")
-    from matplotlib.figure import Figure
-
-    with SkinView(body, part=part, width=width, height=height) as view:
-        pixels = view.render(view.show_outcome(outcome))
+    activated = {p: sorted(int(i) for i in v) for p, v in outcome.activated.items() if len(v)}
+    n_active = sum(len(v) for v in activated.values())
     if outcome.touched:
+        named = "; ".join(f"{p} {', '.join(map(str, v))}" for p, v in activated.items())
         title = (
             f"{outcome.mode} reach: touched {outcome.part} taxel {outcome.taxel} with the "
-            f"{outcome.contact_geom}; {sum(len(v) for v in outcome.activated.values())} taxels "
-            f"activated (green, ringed: the reported taxel, red: the other activated ones)"
+            f"{outcome.contact_geom}; {n_active} taxel{'s' if n_active != 1 else ''} activated ({named})."
         )
     else:
-        title = f"{outcome.mode} reach: no taxel touched"
-    lines = textwrap.wrap(title, width=max(30, int(width / 200 * 72 / 3.9)))
-    header = 12 + 30 * len(lines)  # pixels above the picture
-    figure = Figure(figsize=(width / 200, (height + header) / 200), dpi=200)
-    axes = figure.add_axes((0, 0, 1, height / (height + header)))
-    axes.imshow(pixels)
-    axes.set_axis_off()
-    figure.text(0.5, 1 - 6 / (height + header), "\n".join(lines), ha="center", va="top", fontsize=7)
+        title = f"{outcome.mode} reach: no taxel touched."
+    title += " The pens are drawn see-through, the marked taxels enlarged."
+    others = n_active > (1 if outcome.touched else 0)
+    roles = ("touched",) * outcome.touched + ("activated",) * others + ("idle",)
+    overlay = Overlay(
+        width, height, caption=title, legend=palette.legend_items(roles, _SHOW_LABELS)
+    )
+    high = body.config.resolution == "high"  # 2.2-mm pads: marks must show around the tip
+    view_width, view_height = overlay.picture_size
+    with SkinView(body, part=part, width=view_width, height=view_height, pen_alpha=0.12) as view:
+        rings = view.show_outcome(outcome, scale=3.0 if high else 1.8)
+        picture = view.render(rings)
+        if outcome.touched and outcome.part is not None and outcome.taxel is not None:
+            view.show_outcome(outcome, scale=1.0)  # true sizes in the close-up
+            _inset(picture, view, outcome.part, outcome.taxel, 0.03 if high else 0.07, overlay)
+        pixels = overlay.frame(picture)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    figure.savefig(path, dpi=200)
+    Image.fromarray(pixels).save(path, format="PNG")
     return path
+
+
+def _inset(
+    picture: np.ndarray, view: SkinView, part: str, taxel: int, distance: float, overlay: Overlay
+) -> None:
+    """Paste a close-up of the touched taxel (arms hidden) into the picture's top-right corner."""
+    from PIL import Image, ImageDraw
+
+    height, width = picture.shape[:2]
+    side = max(16, min(width, height) * 2 // 5)
+    closeup = view.render_closeup(part, taxel, width=side, height=side, distance=distance)
+    image = Image.fromarray(closeup)
+    draw = ImageDraw.Draw(image)
+    label = "close-up, arm hidden"
+    draw.rectangle((0, 0, 10 + overlay.font.getlength(label), overlay.line + 4), fill=(255,) * 3)
+    draw.rectangle((0, 0, side - 1, side - 1), outline=(40, 40, 40), width=2)
+    draw.text((5, 3), label, fill=(0, 0, 0), font=overlay.font)
+    picture[4 : 4 + side, width - side - 4 : width - 4] = np.asarray(image)
+
+
+_SHOW_LABELS = {
+    "touched": "reported (touched) taxel, ringed",
+    "activated": "other activated taxels",
+}
+
+
+class Overlay:
+    """Text above, a colour legend and a caption below a picture, all inside ``width x height``.
+
+    The picture area is what is left (:attr:`picture_size`): render at that size, then
+    :meth:`frame` returns the ``(height, width, 3)`` uint8 image of exactly the requested size.
+    Text is DejaVu Sans (the font matplotlib ships), wrapped to the width.
+
+    Args:
+        width: the frame's width in pixels.
+        height: the frame's height in pixels.
+        header_lines: lines of text above the picture (each cut to the width).
+        caption: text under the legend (wrapped).
+        legend: ``(rgb 0-255, label)`` swatches in a band under the picture
+            (:func:`selftouch.palette.legend_items`).
+    """
+
+    def __init__(
+        self,
+        width: int,
+        height: int,
+        *,
+        header_lines: int = 0,
+        caption: str = "",
+        legend: Sequence[tuple[tuple[int, int, int], str]] = (),
+    ) -> None:
+        from PIL import ImageFont
+
+        size = max(9, round(min(width, 1.4 * height) / 52))
+        try:
+            from matplotlib import font_manager
+
+            path = font_manager.findfont(font_manager.FontProperties(family="DejaVu Sans"))
+            self.font: Any = ImageFont.truetype(path, size)
+        except (ImportError, OSError, ValueError):
+            self.font = ImageFont.load_default(size)
+        self.width, self.height, self.line = width, height, round(size * 1.35)
+        self.header_lines = header_lines
+        self.caption = self._wrap(caption)
+        self.legend = self._legend_rows(legend)
+        self.top = header_lines * self.line + (self.line // 2 if header_lines else 0)
+        below = len(self.legend) + len(self.caption)
+        self.bottom = below * self.line + (self.line // 2 if below else 0)
+        if height - self.top - self.bottom < height // 3:
+            raise ValueError(
+                f"A {width} x {height} picture leaves too little room under its text; "
+                f"ask for a larger height (or width)."
+            )
+
+    @property
+    def picture_size(self) -> tuple[int, int]:
+        """``(width, height)`` in pixels of the picture between the header and the legend."""
+        return self.width, self.height - self.top - self.bottom
+
+    def _wrap(self, text: str) -> list[str]:
+        lines: list[str] = []
+        for paragraph in text.splitlines():
+            line = ""
+            for word in paragraph.split():
+                trial = f"{line} {word}".strip()
+                if line and self.font.getlength(trial) > self.width - 12:
+                    lines.append(line)
+                    line = word
+                else:
+                    line = trial
+            lines.append(line)
+        return [line for line in lines if line]
+
+    def _legend_rows(
+        self, items: Sequence[tuple[tuple[int, int, int], str]]
+    ) -> list[list[tuple[tuple[int, int, int], str, int]]]:
+        """The swatches laid out in rows: ``(rgb, label, x)`` each."""
+        rows: list[list[tuple[tuple[int, int, int], str, int]]] = []
+        x = 6
+        swatch = self.line
+        for rgb, label in items:
+            advance = swatch + int(self.font.getlength(label)) + swatch
+            if not rows or (x + advance > self.width - 6 and rows[-1]):
+                rows.append([])
+                x = 6
+            rows[-1].append((rgb, label, x))
+            x += advance
+        return rows
+
+    def frame(self, picture: np.ndarray, header: Sequence[str] = ()) -> np.ndarray:
+        """The full frame: ``picture`` (of :attr:`picture_size`) with the text and the legend."""
+        from PIL import Image, ImageDraw
+
+        canvas = Image.new("RGB", (self.width, self.height), (255, 255, 255))
+        canvas.paste(Image.fromarray(picture), (0, self.top))
+        draw = ImageDraw.Draw(canvas)
+        y = self.line // 4
+        for text in list(header)[: self.header_lines]:
+            while text and self.font.getlength(text) > self.width - 12:
+                text = text[:-2] + "\N{HORIZONTAL ELLIPSIS}"
+            draw.text((6, y), text, fill=(0, 0, 0), font=self.font)
+            y += self.line
+        y = self.top + picture.shape[0] + self.line // 4
+        box = round(0.62 * self.line)
+        for row in self.legend:
+            for rgb, label, x in row:
+                y0 = y + (self.line - box) // 2 - self.line // 8
+                draw.rectangle((x, y0, x + box, y0 + box), fill=rgb, outline=(60, 60, 60))
+                draw.text((x + box + self.line // 3, y), label, fill=(0, 0, 0), font=self.font)
+            y += self.line
+        for text in self.caption:
+            draw.text((6, y), text, fill=(60, 60, 60), font=self.font)
+            y += self.line
+        return np.asarray(canvas)
