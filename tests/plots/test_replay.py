@@ -43,16 +43,17 @@ def test_replay_writes_a_gif_of_every_learned_reach(study, tmp_path, capsys):
     assert code == 0, err
     assert out.startswith(f"{gif}: 27 movements, ")  # 2 exploration touches + 25 test taxels
     image = Image.open(gif)
-    assert image.n_frames >= 25 and image.size[0] == 320 and image.size[1] > 240
+    assert image.n_frames >= 25 and image.size == (320, 240)  # the text and legend inside
     frames = [np.asarray(f.convert("RGB")) for f in ImageSequence.Iterator(image)]
     for frame in frames[:: max(1, len(frames) // 6)]:  # real pictures, not blank frames
         assert len(np.unique(frame.reshape(-1, 3), axis=0)) > 50
     assert len({frame.tobytes() for frame in frames}) >= 25  # the robot moves
     picture = np.concatenate([f[60:-60].reshape(-1, 3) for f in frames]).astype(int)
     r, g, b = picture.T
-    assert np.sum((g > 150) & (r < 100) & (b < 100)) > 100  # green: test taxels saved exact
-    assert np.sum((r > 200) & (g > 90) & (g < 180) & (b < 60)) > 100  # orange: with error
-    assert np.sum((b > 200) & (g > 170) & (r < 80)) > 20  # the cyan ring around the target
+    # selftouch.palette's roles: green saved exact, orange another taxel, the blue target ring
+    assert np.sum((g > r + 60) & (g > b + 20)) > 100
+    assert np.sum((r > 180) & (g > 100) & (g < 190) & (b < 80) & (r > g + 40)) > 100
+    assert np.sum((b > r + 100) & (b > g + 30)) > 20
 
 
 def test_the_replayed_commands_are_the_learners_exploit_rule(study):
@@ -119,7 +120,7 @@ def test_replay_video_writes_an_mp4_with_every_frame(tmp_path):
     assert [m.touched is not None for m in done] == [True, True]
     reader = imageio_ffmpeg.read_frames(str(path))
     meta = next(reader)
-    assert meta["fps"] == 10 and tuple(meta["size"])[0] == 160
+    assert meta["fps"] == 10 and tuple(meta["size"]) == (160, 120)
     assert sum(1 for _ in reader) == sum(m.frames for m in done) >= 10
     with pytest.raises(ValueError, match=re.escape("must end in one of ['.gif', '.mp4']")):
         replay_video(task, movements, tmp_path / "x.avi", rng=np.random.default_rng(0))

@@ -175,12 +175,19 @@ def test_show_renders_the_touched_taxel_visibly(capsys, tmp_path):
     import matplotlib.image
 
     image = matplotlib.image.imread(out_file)[..., :3]
-    assert image.shape[0] > 300 and image.shape[1] == 400
+    assert image.shape == (300, 400, 3)  # the requested size: caption and legend inside
     # a real picture: many distinct colours, not a blank frame
     assert len(np.unique(image.reshape(-1, 3).round(2), axis=0)) > 200
-    # the touched taxel is ringed in green around the pen tip
-    green = (image[..., 1] > image[..., 0] + 0.2) & (image[..., 1] > image[..., 2] + 0.2)
-    assert green.sum() >= 10
+    # the close-up (top right, arm hidden) shows the touched taxel green and the 3 other activated
+    # taxels the caption names orange (selftouch.palette), each a blob of pixels
+    from scipy import ndimage
+
+    inset = image[:130, 260:]
+    r, g, b = inset[..., 0], inset[..., 1], inset[..., 2]
+    green = (g > r + 0.25) & (g > b + 0.05)
+    orange = (r > b + 0.45) & (g > b + 0.25) & (r > g + 0.1)
+    assert ndimage.label(green)[1] >= 1 and green.sum() >= 10
+    assert ndimage.label(orange)[1] >= 3 and orange.sum() >= 30
 
 
 def test_show_defaults_to_low_resolution():

@@ -23,14 +23,25 @@ from typing import Any
 
 import numpy as np
 
+from selftouch import palette
+
 __all__ = ["ReplayPlan", "replay_plan", "ReplayRefused", "add_commands"]
 
-_STATUS_RGBA = {
-    "exact": (0.10, 0.75, 0.20, 1.0),
-    "error": (1.00, 0.55, 0.00, 1.0),
-    "unreached": (0.85, 0.10, 0.10, 1.0),
-}
-_OTHER_RGBA = (0.55, 0.56, 0.60, 1.0)
+#: The saved final test's status of a test taxel -> its role in :mod:`selftouch.palette`.
+_STATUS_ROLE = {"exact": "touched", "error": "activated", "unreached": "unreached"}
+_STATUS_RGBA = {status: palette.RGBA[role] for status, role in _STATUS_ROLE.items()}
+_OTHER_RGBA = palette.RGBA["idle"]
+#: The legend under every frame.
+_LEGEND = palette.legend_items(
+    ("touched", "activated", "unreached", "idle", "goal"),
+    {
+        "touched": "saved: exact",
+        "activated": "saved: another taxel",
+        "unreached": "saved: unreached",
+        "idle": "not a test taxel",
+        "goal": "ring: the target",
+    },
+)
 _MAX_EXPLORATION = 10_000
 
 
@@ -271,8 +282,8 @@ def _caption(plan: ReplayPlan, seed: int) -> str:
         new += "the saved outcome)."
     return (
         f"{new} Test taxels by the saved final test (iteration {plan.iteration}, best of "
-        f"{plan.repeats} tries): green exact, orange another taxel, red unreached; grey: not "
-        f"a test taxel. Rings: cyan the target, magenta the taxel touched now."
+        f"{plan.repeats} tries). Rings: blue the target; the taxel touched now green if it is the "
+        f"target, orange if another."
     )
 
 
@@ -313,7 +324,11 @@ def _cmd_replay(args: argparse.Namespace) -> int:
     try:
         task = _task(plan, rng)
         config = VideoConfig(
-            width=args.width, height=args.height, fps=args.fps, caption=_caption(plan, args.seed)
+            width=args.width,
+            height=args.height,
+            fps=args.fps,
+            caption=_caption(plan, args.seed),
+            legend=tuple(_LEGEND),
         )
     except ParameterError as bad:
         return error(str(bad))
@@ -375,7 +390,7 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
         "taxel the stored command whose observation is nearest (the learner's exploit rule, on "
         "the database at the final checkpoint), executed anew on the body with seeded motor "
         "noise, rendered headless (MUJOCO_GL=egl). Test taxels are coloured by the saved final "
-        "test: green exact, orange another taxel, red unreached. The replay is a new execution: "
+        "test: green exact, orange another taxel, red unreached (a legend under every frame). The replay is a new execution: "
         "with motor noise it may touch other taxels than the saved test. Whole-body and toy-body "
         "experiments are not replayed. An .mp4 needs pip install 'selftouch[video]'.",
     )

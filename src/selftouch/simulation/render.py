@@ -428,7 +428,11 @@ def render_outcome(
         picture = view.render(rings)
         if outcome.touched and outcome.part is not None and outcome.taxel is not None:
             view.show_outcome(outcome, scale=1.0)  # true sizes in the close-up
-            _inset(picture, view, outcome.part, outcome.taxel, 0.03 if high else 0.07, overlay)
+            where = body.taxel_world_positions(outcome.part, outcome.final_q)
+            near = where[list(activated.get(outcome.part, [outcome.taxel]))] - where[outcome.taxel]
+            spread = float(np.max(np.linalg.norm(near, axis=1)))  # every activated taxel in view
+            distance = max(0.03 if high else 0.07, (spread + 0.006) / 0.3)
+            _inset(picture, view, outcome.part, outcome.taxel, distance, overlay)
         pixels = overlay.frame(picture)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -23,7 +23,8 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from selftouch.simulation.render import Ring, SkinView
+from selftouch import palette
+from selftouch.simulation.render import Overlay, Ring, SkinView
 from selftouch.simulation.task import SelfTouchTask
 from selftouch.validation import Anything, Interval, ParameterError, param, validate_fields
 
@@ -39,11 +40,13 @@ __all__ = [
 
 #: File types :func:`replay_video` writes.
 VIDEO_SUFFIXES = (".gif", ".mp4")
-#: Ring around the taxel a movement aims at (cyan) and around the taxel it touched (magenta).
-TARGET_RGBA = (0.0, 0.85, 1.0, 1.0)
-TOUCHED_RGBA = (0.95, 0.10, 0.95, 1.0)
+#: Ring around the taxel a movement aims at (the goal's blue) and around the taxel it touched
+#: (green when it is the target, orange when another; :mod:`selftouch.palette`).
+TARGET_RGBA = palette.RGBA["goal"]
+TOUCHED_RGBA = palette.RGBA["touched"]
+OTHER_TOUCHED_RGBA = palette.RGBA["activated"]
 _HEADER_LINES = 3
-_OTHER_PARTS_RGBA = (0.72, 0.73, 0.78, 1.0)
+_OTHER_PARTS_RGBA = palette.RGBA["idle"]
 #: Cameras of the replay where they differ from ``render``'s presets, by (hand, part): the chest
 #: seen a little from the acting hand's side, so that the pen on the skin stays in sight.
 _VIEWS: dict[tuple[str, str], dict[str, Any]] = {
@@ -66,10 +69,10 @@ _VIEWS: dict[tuple[str, str], dict[str, Any]] = {
 class VideoConfig:
     """How a replay video looks (bad values raise ``ParameterError`` naming the field)."""
 
-    width: int = param(640, constraint=Interval(int, 16, 1600), doc="Picture width (pixels).")
-    """Width of the rendered picture in pixels (the frame has the same width)."""
-    height: int = param(480, constraint=Interval(int, 16, 1200), doc="Picture height (pixels).")
-    """Height of the rendered picture in pixels (the frame adds the text above and below)."""
+    width: int = param(640, constraint=Interval(int, 16, 1600), doc="Frame width (pixels).")
+    """Width of every frame in pixels (the size of the video)."""
+    height: int = param(480, constraint=Interval(int, 16, 1200), doc="Frame height (pixels).")
+    """Height of every frame in pixels, the text and the legend included (the video's size)."""
     fps: int = param(25, constraint=Interval(int, 1, 50), doc="Frames per second.")
     """Frames per second of the video (a GIF stores durations in 1/100 s)."""
     hold: float = param(0.8, constraint=Interval(float, 0.0, 10.0), doc="Hold at the end (s).")
@@ -78,6 +81,10 @@ class VideoConfig:
     """Frames showing a fast-mode sweep at ``speed = 1``."""
     caption: str = param("", constraint=Anything(str), doc="Text under every frame.")
     """Text under every frame (wrapped to the width)."""
+    legend: tuple[tuple[tuple[int, int, int], str], ...] = param(
+        (), constraint=Anything(tuple), doc="Colour legend under every frame."
+    )
+    """``(rgb 0-255, label)`` swatches under every frame (:func:`selftouch.palette.legend_items`)."""
 
     def __post_init__(self) -> None:
         validate_fields(self)
@@ -91,7 +98,7 @@ class ReplayMovement:
     Args:
         command: ``(motor_dim,)`` task command in rad.
         title: what the movement is (the header's second line), e.g. the target and saved result.
-        target: the taxel the movement aims at (ringed in cyan), or None.
+        target: the taxel the movement aims at (ringed in the goal's blue), or None.
         speed: playback speed (1: real time in physical mode).
         hold: seconds the final posture is held; None takes ``VideoConfig.hold``.
     """
@@ -226,60 +233,6 @@ def _writer(
     )
 
 
-class _Overlay:
-    """Text above and below the picture (DejaVu Sans, the font matplotlib ships)."""
-
-    def __init__(self, width: int, height: int, caption: str) -> None:
-        from PIL import ImageFont
-
-        size = max(9, round(width / 50))
-        try:
-            from matplotlib import font_manager
-
-            path = font_manager.findfont(font_manager.FontProperties(family="DejaVu Sans"))
-            self.font: Any = ImageFont.truetype(path, size)
-        except (ImportError, OSError, ValueError):
-            self.font = ImageFont.load_default(size)
-        self.width, self.line = width, round(size * 1.35)
-        self.caption = self._wrap(caption)
-        self.top = _HEADER_LINES * self.line + self.line // 2
-        bottom = len(self.caption) * self.line + (self.line // 2 if self.caption else 0)
-        total = self.top + height + bottom
-        self.size = (width + width % 2, total + total % 2)  # even, for yuv420p
-
-    def _wrap(self, text: str) -> list[str]:
-        lines: list[str] = []
-        for paragraph in text.splitlines():
-            line = ""
-            for word in paragraph.split():
-                trial = f"{line} {word}".strip()
-                if line and self.font.getlength(trial) > self.width - 12:
-                    lines.append(line)
-                    line = word
-                else:
-                    line = trial
-            lines.append(line)
-        return [line for line in lines if line]
-
-    def frame(self, picture: np.ndarray, header: Sequence[str]) -> np.ndarray:
-        from PIL import Image, ImageDraw
-
-        canvas = Image.new("RGB", self.size, (255, 255, 255))
-        canvas.paste(Image.fromarray(picture), (0, self.top))
-        draw = ImageDraw.Draw(canvas)
-        y = self.line // 4
-        for text in list(header)[:_HEADER_LINES]:
-            while text and self.font.getlength(text) > self.width - 12:
-                text = text[:-2] + "\N{HORIZONTAL ELLIPSIS}"
-            draw.text((6, y), text, fill=(0, 0, 0), font=self.font)
-            y += self.line
-        y = self.top + picture.shape[0] + self.line // 4
-        for text in self.caption:
-            draw.text((6, y), text, fill=(60, 60, 60), font=self.font)
-            y += self.line
-        return np.asarray(canvas)
-
-
 def _frame_indices(n: int, physical: bool, speed: float, config: VideoConfig, dt: float) -> list:
     """Which of ``n`` recorded postures become frames (always the first and the last)."""
     if physical:
@@ -334,11 +287,23 @@ def replay_video(
             "The 'movements' parameter of replay_video must hold at least one movement. "
             "Got [] instead."
         )
-    overlay = _Overlay(config.width, config.height, config.caption)
-    fixed = [TARGET_RGBA, TOUCHED_RGBA, (0, 0, 0), (60 / 255, 60 / 255, 60 / 255), (1, 1, 1)]
+    if path.suffix.lower() == ".mp4" and (config.width % 2 or config.height % 2):
+        raise ParameterError(
+            f"An MP4 video needs an even width and height (yuv420p). "
+            f"Got {config.width} x {config.height} instead."
+        )
+    overlay = Overlay(
+        config.width,
+        config.height,
+        header_lines=_HEADER_LINES,
+        caption=config.caption,
+        legend=config.legend,
+    )
+    fixed = [TARGET_RGBA, TOUCHED_RGBA, OTHER_TOUCHED_RGBA, (0, 0, 0), (60 / 255,) * 3, (1, 1, 1)]
+    fixed += [tuple(c / 255 for c in rgb) for rgb, _ in config.legend]
     if colours is not None:
         fixed += [tuple(c) for c in np.unique(np.asarray(colours)[:, :3], axis=0)]
-    writer = _writer(path, config.fps, overlay.size, fixed[:32])
+    writer = _writer(path, config.fps, (config.width, config.height), fixed[:32])
     body, part, space = task.body, task.part, task.observation_space
     start = task.body_posture(np.zeros(task.action_space.motor_dim))
     physical = task.mode == "physical"
@@ -348,8 +313,8 @@ def replay_video(
         view = SkinView(
             body,
             part=part,
-            width=config.width,
-            height=config.height,
+            width=overlay.picture_size[0],
+            height=overlay.picture_size[1],
             fast=True,
             arm_alpha=0.15,
             arm_skin_alpha=0.04,
@@ -383,9 +348,9 @@ def replay_video(
                     header = (title, movement.title, f"moving ({t})")
                     writer.append(overlay.frame(view.render(aim), header))
                 view.pose(trajectory[picked[-1]])
-                rings = aim + (
-                    [Ring(part, touched, TOUCHED_RGBA, 0.010)] if touched is not None else []
-                )
+                exact = touched is not None and touched == movement.target
+                colour = TOUCHED_RGBA if exact or movement.target is None else OTHER_TOUCHED_RGBA
+                rings = aim + ([Ring(part, touched, colour, 0.010)] if touched is not None else [])
                 result = _result_text(task, movement, touched, error, outcome.settled)
                 header = (title, movement.title, result)
                 still = overlay.frame(view.render(rings), header)
