@@ -1,6 +1,7 @@
 """SelfTouchEnv: the Gymnasium and Stable-Baselines3 checkers, goals, rewards, episodes, seeding."""
 
 import warnings
+
 import numpy as np
 import pytest
 
