@@ -13,15 +13,20 @@ import pytest
 gym = pytest.importorskip("gymnasium")  # part of the test extra: always installed in CI
 
 from selftouch.gym import ENV_ID, ENV_VERSIONS, SelfTouchEnv, SelfTouchVectorEnv, env_id  # noqa: E402
+from selftouch.simulation.render import camera_view  # noqa: E402
 from selftouch.simulation.task import TASK_VERSION  # noqa: E402
 
 
-def _colour_pixels(image, rgb):
-    """Pixels whose colour is that hue: the channel ordering of ``rgb`` holds with a clear margin."""
-    pixels = image.reshape(-1, 3).astype(int)
+def _colour_pixels(image, role):
+    """Pixels of a palette role's hue (lit or shaded): its strongest channel leads by a margin."""
+    from selftouch.palette import RGBA
+
+    rgb = np.asarray(RGBA[role][:3])
+    pixels = image.reshape(-1, 3).astype(float)
     top = int(np.argmax(rgb))
     others = [c for c in range(3) if c != top]
-    return int(np.sum(np.all(pixels[:, [top]] > pixels[:, others] + 60, axis=1)))
+    margin = 0.6 * 255 * (rgb[top] - rgb[others])  # per channel: most of the colour's own lead
+    return int(np.sum(np.all(pixels[:, [top]] - pixels[:, others] > margin, axis=1)))
 
 
 def test_rgb_array_shows_the_touched_and_goal_taxels():
@@ -41,13 +46,33 @@ def test_rgb_array_shows_the_touched_and_goal_taxels():
     _, _, _, _, info = env.step(home)
     after = env.render()
     assert info["taxel"] != goal
-    green, blue = (0.10, 0.75, 0.20), (0.15, 0.35, 0.95)
+    green, blue = "touched", "goal"
     assert _colour_pixels(before, green) == 0  # nothing touched yet
     assert _colour_pixels(after, green) > 50  # the touched taxel, enlarged
     assert _colour_pixels(before, blue) > 50 and _colour_pixels(after, blue) > 50  # the goal
     env.reset(seed=0, options={"target": info["taxel"]})
     env.step(home)
     assert _colour_pixels(env.render(), blue) < _colour_pixels(after, blue)  # green over the goal
+    env.close()
+
+
+def test_the_camera_follows_the_head_and_the_legend_fits_in_the_picture():
+    env = SelfTouchEnv(part="head", render_mode="rgb_array", width=240, height=200, legend=True)
+    env.reset(seed=0, options={"target": 5})
+    turn = np.zeros(7, dtype=np.float32)
+    turn[5], turn[6] = 1.0, -0.5  # HeadYaw, HeadPitch: the face turns away from the preset view
+    for _ in range(4):
+        env.step(turn)
+    assert abs(env.posture[5]) > 0.7
+    frame = env.render()
+    assert frame.shape == (200, 240, 3)
+    assert _colour_pixels(frame[:-30], "goal") > 20  # the goal taxel still faces the camera
+    assert np.all(frame[-8:] >= 0) and np.mean(frame[-20:]) > 200  # the white legend band
+    fixed = env._scene.view
+    fixed._track = None  # the same pose seen by the fixed preset camera: the goal is gone
+    fixed.camera.lookat[:] = camera_view("head")["lookat"]
+    fixed.camera.azimuth, fixed.camera.elevation = 190.0, camera_view("head")["elevation"]
+    assert _colour_pixels(env.render()[:-30], "goal") < _colour_pixels(frame[:-30], "goal") / 4
     env.close()
 
 

@@ -104,6 +104,7 @@ class SelfTouchEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         render_mode: ``None``, ``"rgb_array"`` (offscreen) or ``"human"`` (a viewer window).
         width: width of ``rgb_array`` pictures (pixels).
         height: height of ``rgb_array`` pictures (pixels).
+        legend: draw a colour legend band at the bottom of ``rgb_array`` pictures.
         task: a ready task to wrap (shared, e.g. by a vector env) instead of building one; its
             hand, part, resolution and mode then replace those arguments.
         task_options: further keyword arguments of ``make_nao_task`` (e.g. motor noise).
@@ -133,6 +134,7 @@ class SelfTouchEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         render_mode: str | None = None,
         width: int = 640,
         height: int = 480,
+        legend: bool = False,
         task: SelfTouchTask | None = None,
         task_options: dict[str, Any] | None = None,
     ) -> None:
@@ -166,6 +168,12 @@ class SelfTouchEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         _check("render_mode", render_mode, Options((None, *self.metadata["render_modes"])))
         _check("width", width, Interval(int, 1, 1600))
         _check("height", height, Interval(int, 1, 1200))
+        _check("legend", legend, Options((False, True)))
+        if legend and height < 120:
+            raise ParameterError(
+                f"The 'height' parameter of SelfTouchEnv must be at least 120 with legend=True "
+                f"(room for the legend band). Got {height!r} instead."
+            )
         if task is not None and not isinstance(task, SelfTouchTask):
             raise ParameterError(
                 f"The 'task' parameter of SelfTouchEnv must be a SelfTouchTask or None. "
@@ -193,7 +201,7 @@ class SelfTouchEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self.max_delta = float(max_delta)
         self.observe_tip = observe_tip
         self.observe_taxels = observe_taxels
-        self.width, self.height = width, height
+        self.width, self.height, self.legend = width, height, legend
 
         space = task.observation_space
         joints = task.action_space
@@ -459,7 +467,7 @@ class SelfTouchEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         if self.render_mode == "human":
             self._render_human()
             return None
-        return self._posed_scene().render(width=self.width, height=self.height)
+        return self._posed_scene().render(width=self.width, height=self.height, legend=self.legend)
 
     def _render_human(self) -> None:
         scene = self._posed_scene()

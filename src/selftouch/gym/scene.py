@@ -1,11 +1,13 @@
 """The Gymnasium environment's scene: the body with its skin, posed and rendered per step.
 
 A thin layer over :class:`selftouch.simulation.render.SkinView` (which ``selftouch show`` and
-``replay`` draw with too): it keeps the highlight of the current pose and the env's camera. Set
-``MUJOCO_GL=egl`` on a machine without a screen. Taxel colours (:data:`TAXEL_COLOURS`): idle
-yellow, activated red, the reported (touched) taxel green, enlarged and ringed, a goal taxel blue
-and enlarged (green when it is the one touched). The acting arms are drawn see-through so that the
-pen on the skin stays visible.
+``replay`` draw with too): it keeps the highlight of the current pose and the env's camera, which
+follows the target part's link (the face stays in view after a head action). Set
+``MUJOCO_GL=egl`` on a machine without a screen. Taxel colours are :mod:`selftouch.palette`'s
+roles (:data:`TAXEL_COLOURS`): idle pale sand, other activated taxels orange, the reported
+(touched) taxel green, enlarged and ringed, a goal taxel blue and enlarged (green when it is the
+one touched); ``legend=True`` draws them in a band under the picture. The acting arms are drawn
+see-through so that the pen on the skin stays visible.
 """
 
 from __future__ import annotations
@@ -15,10 +17,13 @@ from typing import Any
 
 import numpy as np
 
+from selftouch import palette
 from selftouch.simulation.body import Body, ReachOutcome
-from selftouch.simulation.render import TAXEL_COLOURS, Ring, SkinView, camera_view
+from selftouch.simulation.render import TAXEL_COLOURS, Overlay, Ring, SkinView, camera_view
 
 __all__ = ["SkinScene", "TAXEL_COLOURS"]
+
+_LABELS = {"touched": "touched taxel", "activated": "other activated", "goal": "goal taxel"}
 
 
 class SkinScene:
@@ -49,7 +54,7 @@ class SkinScene:
         camera = {**camera_view(part), **(view or {})}
         camera["distance"] = zoom * camera["distance"]
         self.view = SkinView(
-            body, part=part, width=640, height=480, pen_alpha=pen_alpha, view=camera
+            body, part=part, width=640, height=480, pen_alpha=pen_alpha, view=camera, track=True
         )
         self._rings: list[Ring] = []
 
@@ -71,9 +76,17 @@ class SkinScene:
         """Pose the scene at a movement's final posture with its activated and touched taxels."""
         self._rings = self.view.show_outcome(outcome, goal=goal, scale=self.highlight_scale)
 
-    def render(self, *, width: int = 640, height: int = 480) -> np.ndarray:
-        """An offscreen ``(height, width, 3)`` uint8 RGB picture of the current pose."""
-        return self.view.render(self._rings, width=width, height=height)
+    def render(self, *, width: int = 640, height: int = 480, legend: bool = False) -> np.ndarray:
+        """An offscreen ``(height, width, 3)`` uint8 RGB picture of the current pose.
+
+        ``legend``: a band under the picture naming the colours (inside ``width x height``).
+        """
+        if not legend:
+            return self.view.render(self._rings, width=width, height=height)
+        roles = ("touched", "activated", "goal", "idle")
+        overlay = Overlay(width, height, legend=palette.legend_items(roles, _LABELS))
+        inner_width, inner_height = overlay.picture_size
+        return overlay.frame(self.view.render(self._rings, width=inner_width, height=inner_height))
 
     def launch_viewer(self) -> Any:
         """An interactive passive viewer on this scene (needs a display); call ``.sync()`` per frame."""

@@ -293,6 +293,11 @@ class Body:
         _, rot = self._link_pose(part, q)
         return self.skin[part].normals_in_world(rot)
 
+    def link_pose(self, part: str, q: object | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """World position ``(3,)`` (m) and rotation ``(3, 3)`` of the link carrying a skin part."""
+        pos, rot = self._link_pose(part, q)
+        return np.array(pos, dtype=float), np.array(rot, dtype=float)
+
     def _link_pose(self, part: str, q: object | None) -> tuple[np.ndarray, np.ndarray]:
         """World position ``(3,)`` and rotation ``(3, 3)`` of the link carrying a skin part."""
         data = self._workspace()

@@ -107,6 +107,9 @@ class SkinView:
         pen_alpha: opacity of the pens and their tips.
         view: the camera (``lookat`` (3,) m, ``distance`` m, ``azimuth`` and ``elevation`` in
             degrees); default: a preset framing ``part``.
+        track: move the camera with the link that carries ``part`` (the view is the one at the
+            zero posture, carried along by the link's motion): the part stays in view whatever
+            the head or arm does.
     """
 
     def __init__(
@@ -121,6 +124,7 @@ class SkinView:
         arm_skin_alpha: float = 0.2,
         pen_alpha: float = 0.45,
         view: Mapping[str, Any] | None = None,
+        track: bool = False,
     ) -> None:
         os.environ.setdefault("MUJOCO_GL", "egl")
         self.body = body
@@ -152,6 +156,14 @@ class SkinView:
         self.camera.distance = view["distance"]
         self.camera.azimuth = view["azimuth"]
         self.camera.elevation = view["elevation"]
+        self._track: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
+        if track and part in body.skin:
+            az, el = np.radians(view["azimuth"]), np.radians(view["elevation"])
+            forward = np.array([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)])
+            pos, rot = body.link_pose(part, np.zeros(body.n_joints))
+            offset = rot.T @ (np.asarray(view["lookat"], dtype=float) - pos)
+            self._track = (offset, rot.T @ forward, pos, rot)
+            self._track_part = part
         self._renderer: mujoco.Renderer | None = None  # made on the first render, at its size
         self.pose(self._q)
 
@@ -271,6 +283,13 @@ class SkinView:
         self.data.qpos[:] = 0.0
         self.data.qpos[self._qadr] = self._q
         mujoco.mj_forward(self.model, self.data)
+        if self._track is not None:
+            offset, forward, _, _ = self._track
+            pos, rot = self.body.link_pose(self._track_part, self._q)
+            f = rot @ forward
+            self.camera.lookat[:] = pos + rot @ offset
+            self.camera.azimuth = float(np.degrees(np.arctan2(f[1], f[0])))
+            self.camera.elevation = float(np.degrees(np.arcsin(np.clip(f[2], -1.0, 1.0))))
 
     def render(
         self, rings: Sequence[Ring] = (), *, width: int | None = None, height: int | None = None
