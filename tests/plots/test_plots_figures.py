@@ -29,7 +29,7 @@ from selftouch.plots import (
     strategy_styles,
 )
 from selftouch.plots.labels import FAST_MODE_NOTE, STAND_IN_TEST_SETS
-from selftouch.plots.spaces import C_EXACT, C_UNREACHABLE, C_UNREACHED
+from selftouch.plots.spaces import C_EXACT, C_UNREACHABLE, C_UNREACHED, UNREACHABLE_LABEL
 
 
 @pytest.fixture(scope="module")
@@ -121,7 +121,7 @@ def test_unreachable_taxels_are_marked(results) -> None:
     tax = results.taxels_of(results.experiment("right-torso-low__rgb"))
     want = tax.set_index("taxel").loc[list(UNREACHABLE_TORSO), ["u", "v"]].to_numpy() * 100
     assert squares and np.allclose(np.asarray(squares[-1].get_offsets()), want)
-    assert "no posture can reach it (taxels.csv)" in _texts(fig)
+    assert UNREACHABLE_LABEL in _texts(fig) and "lower bound" in UNREACHABLE_LABEL
 
 
 def test_stand_in_labels(tmp_path: Path, make_study) -> None:

@@ -132,7 +132,7 @@ def classify_targets(
 
     Deviation from the paper, whose "reached with no error" is an average error of 0: with the
     body's motor noise almost no target is exact in every trial, so an average of 0 would leave
-    no taxel blue however well the learner reaches; the same 60 % rule that decides "reached"
+    no taxel marked exact however well the learner reaches; the same 60 % rule that decides "reached"
     decides "exact" here (with a deterministic body the two rules agree).
 
     Args:

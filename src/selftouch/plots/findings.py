@@ -131,9 +131,9 @@ RULES: dict[str, Rule] = {
             "Per torso setting, pooled over every strategy but motor babbling: each test taxel's "
             "exact rate over all trials and tries falls with its lateral position |u| (Spearman "
             "rho < 0, one-sided); the outer columns are the taxels with |u| >= 2/3 of the largest. "
-            "Taxels that no static posture can touch (taxels.csv reachable = false, and no "
-            "evaluation try of the task touched them) are left out "
-            "and listed: a geometric impossibility is not a learning difficulty.",
+            "Taxels for which a sampled search found no touching static posture (taxels.csv "
+            "reachable = false, and no evaluation try of the task touched them) are left out "
+            "and listed: a (likely) geometric impossibility is not a learning difficulty.",
         ),
     )
 }
@@ -425,7 +425,7 @@ def sides_hardest(results: Results, setting: str, basis: str) -> list[Draft]:
     limit = OUTER_FRACTION * float(rates["abs_u"].max())
     outer, inner = kept[kept["abs_u"] >= limit], kept[kept["abs_u"] < limit]
     un = (
-        "; no posture can reach taxels "
+        "; no touching posture found for taxels "
         + ", ".join(
             f"{int(r.target)} (|u| {100 * r.abs_u:.1f} cm)" for r in unreachable.itertuples()
         )

@@ -45,14 +45,16 @@ _FIG_CAPTIONS = {
     "best try), exact rate (fraction of all tries touching the target taxel itself), total touches.",
 }
 _SETTING_CAPTIONS = {
-    "observation": "Observation space after the last iteration (goals grey; test taxels reached "
-    "without error blue, with error magenta with a circle of radius error/5, reached in < 60 % of "
-    "trials red; taxels no posture can reach: grey open squares; all taxels black on high-res "
-    "skin). A taxel's error is the mean of its best-try error over the trials that reached some "
+    "observation": "Observation space after the last iteration (goals blue; test taxels reached "
+    "without error green, with error orange with a circle of radius error/5, reached in < 60 % of "
+    "trials red; taxels for which a sampled search found no touching posture (a lower bound on "
+    "the unreachable ones): grey open squares; all taxels black on high-res skin; the colours of "
+    "docs/experiments.md). A taxel's error is the mean of its best-try error over the trials that reached some "
     "taxel (the paper's average error).",
     "interest": "DGB interest maps, mean over trials, at three checkpoints.",
     "taxels": "Exact rate of every test taxel (all trials and tries at the last checkpoint) "
-    "against its distance |u| from the midline; grey open squares: no posture can reach it.",
+    "against its distance |u| from the midline; grey open squares: a sampled search found no "
+    "touching posture (a lower bound on the unreachable taxels, not a proof).",
 }
 
 
@@ -200,8 +202,8 @@ _WHOLE_BODY_CAPTIONS = {
     "module_mre_by_chosen": "MRE per module (cm) against the iterations spent on the module "
     "(interpolated as above).",
     "module_spaces": "Goal spaces of every module at the last checkpoint (the rule of the "
-    "observation-space figures): the module's goals grey (a subsample); test taxels reached "
-    "without error blue, with error magenta with a circle of radius error/5, reached in < 60 % "
+    "observation-space figures): the module's goals blue (a subsample); test taxels reached "
+    "without error green, with error orange with a circle of radius error/5, reached in < 60 % "
     "of trials red crosses; a taxel's error is the mean of its best-try error over the trials "
     "that reached some taxel. Frame: the module's taxels plus a quarter of their span (goals "
     "beyond it are not drawn).",

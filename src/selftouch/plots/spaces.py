@@ -15,6 +15,8 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Rectangle
 
+from selftouch import palette
+
 from .data import (
     MIN_REACHED_FRACTION,
     classify_targets,
@@ -34,18 +36,22 @@ __all__ = [
     "C_ERROR",
     "C_UNREACHED",
     "C_UNREACHABLE",
+    "UNREACHABLE_LABEL",
     "MAX_GOALS_SHOWN",
 ]
 
 #: Goals drawn per panel of the observation-space plot (uniform subsample of all trials' goals).
 MAX_GOALS_SHOWN = 2000
 
-# The paper's colours: blue, magenta, red, grey, black; taxels no posture reaches: open squares.
-C_EXACT = "#0072B2"
-C_ERROR = "#C51B7D"
-C_UNREACHED = "#D62728"
-C_GOAL = "0.55"
-C_UNREACHABLE = "#7F7F7F"
+# selftouch.palette's roles (the same colours as show, replay and the gym render; the paper's were
+# blue, magenta, red, grey): reached exactly, with error, unreached, goals, no posture found.
+C_EXACT = palette.HEX["touched"]
+C_ERROR = palette.HEX["activated"]
+C_UNREACHED = palette.HEX["unreached"]
+C_GOAL = palette.HEX["goal"]
+C_UNREACHABLE = palette.HEX["unreachable"]
+#: Legend label of the taxels ``taxels.csv`` marks unreachable: a sampled search found no posture.
+UNREACHABLE_LABEL = "no touching posture found (sampled search: a lower bound; taxels.csv)"
 
 
 def _marker(label: str, **kw) -> Line2D:
@@ -59,12 +65,13 @@ def plot_observation_space(
 
     The paper's rule: per trial a test taxel counts by its best try; a taxel's error is the mean
     of that error over the trials that reached some taxel, shown only when they are at least 60 %
-    of the trials. Grey: goals (uniform subsample of all trials); blue: reached exactly in at
+    of the trials. Colours of :mod:`selftouch.palette`. Blue: goals (uniform subsample of all
+    trials); green: reached exactly in at
     least 60 % of the trials (the paper: an average error of 0, which the body's noise makes
-    almost impossible; :func:`~selftouch.plots.data.classify_targets`); magenta: with error
+    almost impossible; :func:`~selftouch.plots.data.classify_targets`); orange: with error
     (circle of radius error/5); red: reached in fewer than 60 % of the trials; grey open squares:
-    taxels no static posture can touch (``taxels.csv`` reachable = false, and touched by no
-    evaluation try).
+    taxels for which a sampled search found no touching static posture (``taxels.csv`` reachable
+    = false, and touched by no evaluation try; a lower bound, not a proof).
     High-res skins also show every taxel (black). Goal-space bounds dashed.
 
     Args:
@@ -103,7 +110,7 @@ def plot_observation_space(
                 marker="o",
                 markersize=2.5,
                 color=C_GOAL,
-                alpha=0.6,
+                alpha=0.35,
             ),
             _marker(
                 "reached exactly (in >= 60 % of trials)", marker="o", markersize=4, color=C_EXACT
@@ -128,7 +135,7 @@ def plot_observation_space(
         if any_unreachable:
             handles.append(
                 _marker(
-                    "no posture can reach it (taxels.csv)",
+                    UNREACHABLE_LABEL,
                     marker="s",
                     markersize=6,
                     markerfacecolor="none",
@@ -162,7 +169,7 @@ def _observation_panel(
             g["goal_v"] * M_TO_CM,
             s=1.2,
             color=C_GOAL,
-            alpha=0.35,
+            alpha=0.2,
             linewidths=0,
             rasterized=True,
             zorder=1,
@@ -403,7 +410,7 @@ def plot_taxel_difficulty(
                     "test taxel", marker="o", markersize=4, color="0.5", markeredgecolor="black"
                 ),
                 _marker(
-                    "no posture can reach it (taxels.csv)",
+                    UNREACHABLE_LABEL,
                     marker="s",
                     markersize=6,
                     markerfacecolor="none",

@@ -311,7 +311,7 @@ def _space_panel(
         M_TO_CM * goals["goal_v"],
         s=2.0,
         color=C_GOAL,
-        alpha=0.5,
+        alpha=0.25,
         lw=0,
         rasterized=True,
         zorder=1,
