@@ -121,7 +121,7 @@ def test_unreachable_taxels_are_marked(results) -> None:
     tax = results.taxels_of(results.experiment("right-torso-low__rgb"))
     want = tax.set_index("taxel").loc[list(UNREACHABLE_TORSO), ["u", "v"]].to_numpy() * 100
     assert squares and np.allclose(np.asarray(squares[-1].get_offsets()), want)
-    assert UNREACHABLE_LABEL in _texts(fig) and "lower bound" in UNREACHABLE_LABEL
+    assert UNREACHABLE_LABEL in _texts(fig) and "sampled search" in UNREACHABLE_LABEL
 
 
 def test_stand_in_labels(tmp_path: Path, make_study) -> None:

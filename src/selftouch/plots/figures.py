@@ -13,7 +13,7 @@ import os
 import textwrap
 from collections.abc import Iterator, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, cast
+from typing import TYPE_CHECKING, Any, cast
 
 import matplotlib as mpl
 import numpy as np
@@ -158,6 +158,32 @@ def add_notes(fig: Figure, notes: Sequence[str], legend: Legend | None = None) -
         fig.supxlabel(text, fontsize=7, style="italic", color="0.25")
 
 
+#: Opacity of the confidence bands around the curves (and of their legend swatch).
+BAND_ALPHA = 0.13
+
+
+def band_legend(
+    fig: Figure,
+    handles: list[Any],
+    colours: Sequence[Any],
+    label: str,
+    *,
+    alpha: float = BAND_ALPHA,
+    **kwargs: Any,
+) -> Any:
+    """``fig.legend`` of ``handles`` plus one entry for the bands: a swatch of each band's colour."""
+    from matplotlib.legend_handler import HandlerTuple
+
+    swatch = tuple(Patch(facecolor=c, alpha=alpha, linewidth=0) for c in colours)
+    labels = [h.get_label() for h in handles] + [label]
+    return fig.legend(
+        [*handles, swatch],
+        labels,
+        handler_map={tuple: HandlerTuple(ndivide=None, pad=0)},
+        **kwargs,
+    )
+
+
 def _strategy_legend(fig: Figure, results: Results, present: Sequence[str], *, band: bool) -> None:
     styles = strategy_styles(results.strategies)
     label = {e.strategy: e.strategy_label for e in results.experiments}
@@ -173,10 +199,15 @@ def _strategy_legend(fig: Figure, results: Results, present: Sequence[str], *, b
         for s in results.strategies
         if s in present
     ]
-    if band:
-        handles.append(Patch(facecolor="0.6", alpha=0.3, label="95 % CI over trials"))
-    ncol = len(handles) if len(handles) <= 5 else int(np.ceil(len(handles) / 2))
-    fig.legend(handles=handles, loc="outside upper center", ncol=ncol)
+    n = len(handles) + band
+    ncol = n if n <= 5 else int(np.ceil(n / 2))
+    if not band:
+        fig.legend(handles=handles, loc="outside upper center", ncol=ncol)
+        return
+    colours = [styles[s]["color"] for s in results.strategies if s in present]
+    band_legend(
+        fig, handles, colours, "95 % CI over trials (bands)", loc="outside upper center", ncol=ncol
+    )
 
 
 def _curve_figure(results: Results, y: str, ylabel: str, *, x: str, xlabel: str) -> Figure:
@@ -204,7 +235,9 @@ def _curve_figure(results: Results, y: str, ylabel: str, *, x: str, xlabel: str)
                 markersize=3,
                 label=e.strategy_label,
             )
-            ax.fill_between(c["x"], c["low"], c["high"], color=st["color"], alpha=0.13, linewidth=0)
+            ax.fill_between(
+                c["x"], c["low"], c["high"], color=st["color"], alpha=BAND_ALPHA, linewidth=0
+            )
             present.add(e.strategy)
         n_trials = m[m["setting"] == setting].groupby("experiment")["trial"].nunique()
         lo, hi = n_trials.min(), n_trials.max()
@@ -330,8 +363,9 @@ def plot_variant_effect(results: Results | str | Path, field: str = "motor_noise
 def plot_summary(results: Results | str | Path) -> Figure:
     """Final MRE, test taxels reached exactly, exact rate and total touches per strategy.
 
-    One row per setting; horizontal box plots over trials with every trial as a dot and the mean
-    as a white diamond.
+    One row per setting; horizontal box plots over trials (box: quartiles, line: median, whiskers:
+    the farthest trials within 1.5 x the interquartile range of the box, Tukey's rule) with every
+    trial as a dot and the mean as a white diamond.
     """
     r = as_results(results)
     f = final_metrics(r)
@@ -401,7 +435,8 @@ def plot_summary(results: Results | str | Path) -> Figure:
                 ax.set_xlabel(lab)
             axes[i, 0].set_title(r.setting_label(setting), loc="left", fontweight="bold")
         fig.suptitle(
-            "Final evaluation per trial (box: quartiles; \u25c7 mean; dots: trials)",
+            "Final evaluation per trial\n(box: quartiles, line: median; whiskers: the farthest "
+            "trials within 1.5 x IQR of the box; \u25c7 mean; dots: trials)",
             fontsize=9,
             fontweight="bold",
         )

@@ -42,19 +42,21 @@ _FIG_CAPTIONS = {
     "motor_noise": "Final exact rate and MRE against the execution (motor) noise of the body: "
     "mean and 95 % t confidence interval over trials at the last checkpoint, one row per task.",
     "summary": "Final evaluation per trial: MRE, test taxels reached exactly (by each target's "
-    "best try), exact rate (fraction of all tries touching the target taxel itself), total touches.",
+    "best try), exact rate (fraction of all tries touching the target taxel itself), total "
+    "touches. Box: quartiles, line: median, whiskers: the farthest trials within 1.5 x the "
+    "interquartile range of the box; diamond: mean; dots: the trials.",
 }
 _SETTING_CAPTIONS = {
     "observation": "Observation space after the last iteration (goals blue; test taxels reached "
     "without error green, with error orange with a circle of radius error/5, reached in < 60 % of "
-    "trials red; taxels for which a sampled search found no touching posture (a lower bound on "
-    "the unreachable ones): grey open squares; all taxels black on high-res skin; the colours of "
+    "trials red; taxels for which a sampled search found no touching posture (they may still be "
+    "reachable: the search samples postures): grey open squares; all taxels black on high-res skin; the colours of "
     "docs/experiments.md). A taxel's error is the mean of its best-try error over the trials that reached some "
     "taxel (the paper's average error).",
     "interest": "DGB interest maps, mean over trials, at three checkpoints.",
     "taxels": "Exact rate of every test taxel (all trials and tries at the last checkpoint) "
     "against its distance |u| from the midline; grey open squares: a sampled search found no "
-    "touching posture (a lower bound on the unreachable taxels, not a proof).",
+    "touching posture (its reachable set is a lower bound: a marked taxel may still be reachable).",
 }
 
 

@@ -51,7 +51,7 @@ C_UNREACHED = palette.HEX["unreached"]
 C_GOAL = palette.HEX["goal"]
 C_UNREACHABLE = palette.HEX["unreachable"]
 #: Legend label of the taxels ``taxels.csv`` marks unreachable: a sampled search found no posture.
-UNREACHABLE_LABEL = "no touching posture found (sampled search: a lower bound; taxels.csv)"
+UNREACHABLE_LABEL = "no touching posture found (a sampled search: may still be reachable)"
 
 
 def _marker(label: str, **kw) -> Line2D:
@@ -71,7 +71,8 @@ def plot_observation_space(
     almost impossible; :func:`~selftouch.plots.data.classify_targets`); orange: with error
     (circle of radius error/5); red: reached in fewer than 60 % of the trials; grey open squares:
     taxels for which a sampled search found no touching static posture (``taxels.csv`` reachable
-    = false, and touched by no evaluation try; a lower bound, not a proof).
+    = false, and touched by no evaluation try; the search samples postures: a marked taxel may
+    still be reachable).
     High-res skins also show every taxel (black). Goal-space bounds dashed.
 
     Args:

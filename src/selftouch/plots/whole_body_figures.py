@@ -29,7 +29,7 @@ from matplotlib.patches import Circle, Patch
 
 from .analysis import mean_ci
 from .data import MIN_REACHED_FRACTION, subsample_goals
-from .figures import OKABE_ITO, add_notes, save_figure, style
+from .figures import OKABE_ITO, add_notes, band_legend, save_figure, style
 from .load import Results, load_results
 from .spaces import C_ERROR, C_EXACT, C_GOAL, C_UNREACHED
 from .whole_body import WholeBodyResults, choice_shares, load_whole_body, module_targets
@@ -178,8 +178,16 @@ def _legend(fig: Figure, wb: WholeBodyResults) -> Any:
         )
         for s in wb.strategies
     ]
-    handles.append(Patch(facecolor="0.6", alpha=0.3, label="95 % CI over trials"))
-    return fig.legend(handles=handles, loc="outside lower center", ncol=min(len(handles), 4))
+    colours = [styles[s][0] for s in wb.strategies]
+    return band_legend(
+        fig,
+        handles,
+        colours,
+        "95 % CI over trials (bands)",
+        alpha=0.15,
+        loc="outside lower center",
+        ncol=min(len(handles) + 1, 4),
+    )
 
 
 def plot_module_curves(
