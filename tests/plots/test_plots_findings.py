@@ -193,7 +193,9 @@ def test_sides_hardest_leaves_out_unreachable_taxels(tmp_path: Path, make_handma
     row = find(all_findings(load_results(study)), "sides-hardest")
     assert row.verdict == "holds" and row.statistic < -0.8
     assert "over 23 taxels" in row.evidence  # the 2 unreachable taxels are left out ...
-    assert f"no touching posture found for taxels {UNREACHABLE_TORSO[0]} (|u| 5.0 cm)" in row.evidence
+    assert (
+        f"no touching posture found for taxels {UNREACHABLE_TORSO[0]} (|u| 5.0 cm)" in row.evidence
+    )
     # the outer columns easiest: does not hold
     easy = make_handmade(tmp_path / "b", {"t__rgb": exp("rgb", rates=_rates_by_side(+1), **final)})
     assert find(all_findings(load_results(easy)), "sides-hardest").verdict == "does not hold"

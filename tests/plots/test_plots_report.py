@@ -219,3 +219,25 @@ def test_html_report_renders_in_a_browser(reports: dict[str, Path], tmp_path: Pa
     assert (img.min(axis=-1) < 0.9).mean() > 0.02  # not blank: ink on over 2 % of the page
     colour = np.array(to_rgb(strategy_styles(["rmb"])["rmb"]["color"]))
     assert int((np.abs(img - colour).max(axis=-1) < 0.08).sum()) > 200  # RMB's orange curves
+    # 3. the page fits its window: no horizontal page scroll at 1000-1400 px (a wide table
+    # scrolls inside its own box), and every table box is visible in full width
+    widths = (
+        "<script>window.addEventListener('load', () => { document.body.setAttribute("
+        "'data-widths', JSON.stringify([document.documentElement.scrollWidth, window.innerWidth, "
+        "Array.from(document.querySelectorAll('table')).map(t => [t.parentElement.className, "
+        "t.parentElement.getBoundingClientRect().right]) ])); });</script>"
+    )
+    sized = tmp_path / "sized.html"
+    sized.write_text(report.read_text().replace("</body>", widths + "</body>"))
+    for window in (1400, 1000):
+        out = _chromium(
+            f"--window-size={window},900",
+            "--virtual-time-budget=20000",
+            "--dump-dom",
+            sized.as_uri(),
+        )
+        match = re.search(r'data-widths="([^"]*)"', out.stdout)
+        assert match, out.stderr[-2000:]
+        page, viewport, tables = json.loads(html_lib.unescape(match.group(1)))
+        assert viewport == window and page <= viewport, (window, page)
+        assert tables and all(box == "scroll" and right <= viewport for box, right in tables)

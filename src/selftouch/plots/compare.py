@@ -10,7 +10,7 @@ each draft into a :class:`Finding` with its verdict.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Literal
 
 import numpy as np
@@ -31,6 +31,7 @@ __all__ = [
     "Samples",
     "samples",
     "finalize",
+    "merge_equal_bases",
     "make_draft",
     "notes_of",
     "per_trial_denominators",
@@ -365,6 +366,38 @@ def _verdict(draft: Draft, p: float) -> str:
     if not draft.support:
         return "does not hold"
     return "holds" if significant else "holds (not significant)"
+
+
+def merge_equal_bases(drafts: Sequence[Draft]) -> list[Draft]:
+    """The drafts with each movements-basis draft that repeats its iterations-basis twin dropped.
+
+    When every compared strategy makes one movement per iteration, "at equal movements" is the
+    very comparison made "at equal iterations" (same point, numbers and test): it is reported
+    once, on the iterations basis, its ``compared_at`` naming both, and counted once in Holm's
+    correction.
+    """
+
+    def key(d: Draft) -> tuple[Any, ...]:
+        same_p = "nan" if not np.isfinite(d.p_raw) else d.p_raw
+        same_stat = "nan" if not np.isfinite(d.statistic) else d.statistic
+        text = d.evidence.replace("movements", "iterations").replace("movement", "iteration")
+        return (d.rule.id, d.setting, text, same_p, same_stat, d.n, d.support)
+
+    twins = {key(d): d for d in drafts if d.basis == "iterations"}
+    merged: dict[int, Draft] = {}
+    out: list[Draft] = []
+    for d in drafts:
+        twin = twins.get(key(d)) if d.basis == "movements" else None
+        if twin is not None and id(twin) not in merged:
+            merged[id(twin)] = d
+            continue
+        out.append(d)
+    return [
+        replace(d, compared_at=f"{d.compared_at} = {merged[id(d)].compared_at}")
+        if id(d) in merged
+        else d
+        for d in out
+    ]
 
 
 def finalize(drafts: Sequence[Draft]) -> list[Finding]:

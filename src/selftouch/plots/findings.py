@@ -31,6 +31,7 @@ from .compare import (
     finalize,
     fmt_p,
     make_draft,
+    merge_equal_bases,
     per_trial_denominators,
     runs_paper_strategies,
     samples,
@@ -489,6 +490,5 @@ def all_findings(results: Results) -> list[Finding]:
     from .ablations import ablation_findings
     from .whole_body_findings import whole_body_findings
 
-    return finalize(
-        [*paper_findings(results), *ablation_findings(results), *whole_body_findings(results)]
-    )
+    drafts = [*paper_findings(results), *ablation_findings(results), *whole_body_findings(results)]
+    return finalize(merge_equal_bases(drafts))
