@@ -63,7 +63,10 @@ def test_study_load_plot_report(tmp_path: Path, capsys) -> None:
         "motor-noise-lowers-exact-rate",
     } <= ids
     assert all(rec["verdict"] in VERDICTS and rec["verdict"] != "too few trials" for rec in records)
-    assert {rec["basis"] for rec in records} == {"iterations", "movements"}
+    # one movement per iteration: "at equal movements" is the same comparison, reported once
+    assert {rec["basis"] for rec in records} == {"iterations"}
+    assert len({(rec["id"], rec["setting"]) for rec in records}) == len(records)
+    assert any(rec["compared_at"] == "iteration 200 = 200 movements" for rec in records)
 
     md = write_report(out, "md").read_text()
     assert "## Do the paper's verdicts hold at every level?" in md

@@ -331,6 +331,12 @@ class SkinView:
         saved = (self.camera.lookat.copy(), self.camera.distance, self.camera.azimuth)
         elevation = self.camera.elevation
         self.model.geom_rgba[arms, 3] = 0.0
+        light = self.model.vis.headlight  # face-on: softer light, or colours wash out to white
+        lit = (light.ambient.copy(), light.diffuse.copy(), light.specular.copy())
+        lamps = (self.model.light_diffuse.copy(), self.model.light_specular.copy())
+        light.ambient[:], light.diffuse[:], light.specular[:] = 0.35, 0.25, 0.0
+        self.model.light_diffuse[:] *= 0.35
+        self.model.light_specular[:] = 0.0
         self.camera.lookat[:] = centre
         self.camera.distance = distance
         self.camera.azimuth = float(np.degrees(np.arctan2(-normal[1], -normal[0])))
@@ -339,6 +345,8 @@ class SkinView:
             return self.render(rings, width=width, height=height)
         finally:
             self.model.geom_rgba[arms, 3] = alpha
+            light.ambient[:], light.diffuse[:], light.specular[:] = lit
+            self.model.light_diffuse[:], self.model.light_specular[:] = lamps
             self.camera.lookat[:], self.camera.distance, self.camera.azimuth = saved
             self.camera.elevation = elevation
 
