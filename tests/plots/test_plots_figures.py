@@ -78,7 +78,20 @@ def test_curve_and_summary_figures(results, tmp_path: Path, name: str, draw) -> 
         assert ax.get_xlabel().startswith("Iterations" if name == "mre" else "Movements")
         assert len(fig.axes) == 2  # one panel per setting
         labels = [t.get_text() for t in fig.legends[0].get_texts()]
-        assert labels == ["RMB", "RGB", "DGB 32x32", "95 % CI over trials"]
+        assert labels == ["RMB", "RGB", "DGB 32x32", "95 % CI over trials (bands)"]
+        # the CI swatch is the bands' own colours and opacity, one piece per strategy
+        from matplotlib.colors import to_rgba
+        from matplotlib.patches import Rectangle
+
+        from selftouch.plots.figures import BAND_ALPHA
+
+        swatch = {
+            tuple(np.round(r.get_facecolor(), 3))
+            for r in fig.legends[0].findobj(Rectangle)
+            if r.get_facecolor()[3] < 0.5
+        }
+        bands = {tuple(np.round(to_rgba(s["color"], BAND_ALPHA), 3)) for s in styles.values()}
+        assert swatch == bands
 
 
 def test_mre_curve_is_the_mean_over_trials(results) -> None:

@@ -65,13 +65,14 @@ def test_rmb_and_goal_babbling_touches(tmp_path: Path, make_handmade) -> None:
         },
     )
     f = all_findings(load_results(paper))
-    for basis in ("iterations", "movements"):
-        rmb = find(f, "rmb-few-touches", basis)
-        assert rmb.verdict == "holds" and rmb.statistic == pytest.approx(0.5)
-        assert rmb.n == 5 and rmb.p < 0.05 and rmb.p >= rmb.p_raw
-        more = find(f, "goal-more-touches", basis)
-        assert more.verdict == "holds" and more.statistic == pytest.approx(305 / 5)
-    assert find(f, "rmb-few-touches", "movements").compared_at == "1000 movements"
+    rmb = find(f, "rmb-few-touches")
+    assert rmb.verdict == "holds" and rmb.statistic == pytest.approx(0.5)
+    assert rmb.n == 5 and rmb.p < 0.05 and rmb.p >= rmb.p_raw
+    more = find(f, "goal-more-touches")
+    assert more.verdict == "holds" and more.statistic == pytest.approx(305 / 5)
+    # one movement per iteration: the equal-movements comparison is the same one, reported once
+    assert rmb.compared_at == "iteration 1000 = 1000 movements"
+    assert not [x for x in f if x.basis == "movements"]
     # the verdicts follow the data: RMB touching as often as RGB
     flipped = make_handmade(
         tmp_path / "b",
@@ -253,8 +254,9 @@ def test_findings_are_holm_corrected_together(tmp_path: Path, make_handmade) -> 
     f = all_findings(load_results(study))
     testable = [x for x in f if x.verdict not in ("too few trials", "not comparable")]
     np.testing.assert_allclose([x.p for x in testable], holm([x.p_raw for x in testable]))
+    assert len({(x.id, x.setting, x.basis) for x in f}) == len(f)  # each comparison counted once
     weak = find(f, "dgb-most-taxels")
-    assert weak.verdict == "holds (not significant)" and weak.p > weak.p_raw
+    assert weak.verdict == "holds (not significant)" and weak.p >= weak.p_raw
     assert all(COMMON_RULE in x.rule for x in f)
 
 
