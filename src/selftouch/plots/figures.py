@@ -174,10 +174,10 @@ def band_legend(
     """``fig.legend`` of ``handles`` plus one entry for the bands: a swatch of each band's colour."""
     from matplotlib.legend_handler import HandlerTuple
 
-    swatch = tuple(Patch(facecolor=c, alpha=alpha, linewidth=0) for c in colours)
+    swatch: Any = tuple(Patch(facecolor=c, alpha=alpha, linewidth=0) for c in colours)
     labels = [h.get_label() for h in handles] + [label]
     return fig.legend(
-        [*handles, swatch],
+        [*handles, swatch],  # a tuple handle: HandlerTuple draws its patches side by side
         labels,
         handler_map={tuple: HandlerTuple(ndivide=None, pad=0)},
         **kwargs,
