@@ -151,6 +151,13 @@ def test_show_refuses_a_directory_or_a_non_png_out(capsys, tmp_path):
     assert code == 2 and "--out must be a .png file" in err
 
 
+def test_show_too_small_for_its_caption_says_so(capsys, tmp_path):
+    argv = ["show", "--posture", "home", "--width", "100", "--height", "60"]
+    code, _, err = run(capsys, *argv, "--out", str(tmp_path / "tiny.png"))
+    assert code == 2 and "--height 60: A 100 x 60 picture leaves too little room" in err
+    assert not (tmp_path / "tiny.png").exists()
+
+
 def test_show_renders_the_touched_taxel_visibly(capsys, tmp_path):
     out_file = tmp_path / "torso.png"
     code, out, err = run(

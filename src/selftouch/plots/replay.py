@@ -354,6 +354,8 @@ def _cmd_replay(args: argparse.Namespace) -> int:
         )
     except ImportError as missing:
         return error(str(missing))
+    except ParameterError as bad:  # e.g. a frame too small for its text, an odd-sized MP4
+        return error(str(bad))
     except OSError as failed:
         return error(f"cannot write --out {str(out)!r}: {failed}")
     learned = done[len(done) - len(plan.targets) :]

@@ -394,6 +394,8 @@ def _cmd_show(args: argparse.Namespace) -> int:
         )
     except OSError as error:
         return _error("show", f"cannot write --out {str(args.out)!r}: {error}")
+    except ValueError as error:  # a size too small for the caption and legend
+        return _error("show", f"--height {args.height}: {error}")
     except Exception as error:  # noqa: BLE001 - a renderer failure is reported, not traced
         return _error(
             "show", f"rendering failed ({error}); on a machine without a screen set MUJOCO_GL=egl"

@@ -292,13 +292,16 @@ def replay_video(
             f"An MP4 video needs an even width and height (yuv420p). "
             f"Got {config.width} x {config.height} instead."
         )
-    overlay = Overlay(
-        config.width,
-        config.height,
-        header_lines=_HEADER_LINES,
-        caption=config.caption,
-        legend=config.legend,
-    )
+    try:
+        overlay = Overlay(
+            config.width,
+            config.height,
+            header_lines=_HEADER_LINES,
+            caption=config.caption,
+            legend=config.legend,
+        )
+    except ValueError as small:
+        raise ParameterError(f"The 'height' of the video is too small: {small}") from None
     fixed = [TARGET_RGBA, TOUCHED_RGBA, OTHER_TOUCHED_RGBA, (0, 0, 0), (60 / 255,) * 3, (1, 1, 1)]
     fixed += [tuple(c / 255 for c in rgb) for rgb, _ in config.legend]
     if colours is not None:
