@@ -44,7 +44,8 @@ def add_size_options(parser: argparse.ArgumentParser, width: int, height: int) -
             f"--{name}",
             type=_int_in(low, high),
             default=default,
-            help=f"picture {name} in pixels, {low}-{high} (default {default})",
+            help=f"{name} of the file in pixels, text and legend included, {low}-{high} "
+            f"(default {default})",
         )
 
 
@@ -178,7 +179,8 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
         "show",
         help="render the robot with its skin after a movement (PNG)",
         description="Run one movement and render the robot with skin headless (MUJOCO_GL=egl), "
-        "the touched taxel in green and other activated taxels in red.",
+        "the touched taxel in green (ringed, and in a close-up with the arm hidden) and the other "
+        "activated taxels in orange, with a legend (docs/experiments.md, 'Colours').",
     )
     _add_task_options(show)
     show.add_argument("--out", type=Path, default=Path("selftouch-show.png"), help="PNG file")
