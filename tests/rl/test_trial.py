@@ -107,7 +107,7 @@ def test_sac_her_strategy_runs_its_trial_with_delta_episodes():
 
 
 def test_evaluation_reaches_every_test_taxel_once():
-    env = SelfTouchEnv(part="torso", task_options={"motor_noise": 0.0})
+    env = SelfTouchEnv(part="torso", action="absolute", task_options={"motor_noise": 0.0})
     home = env.task.action_space.home
     outcome = evaluate_policy(lambda obs: home, env, repeats=2)
     home_taxel = env.task.execute(home).taxel
