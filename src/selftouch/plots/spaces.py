@@ -15,6 +15,8 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Rectangle
 
+from selftouch import palette
+
 from .data import (
     MIN_REACHED_FRACTION,
     classify_targets,
@@ -34,18 +36,22 @@ __all__ = [
     "C_ERROR",
     "C_UNREACHED",
     "C_UNREACHABLE",
+    "UNREACHABLE_LABEL",
     "MAX_GOALS_SHOWN",
 ]
 
 #: Goals drawn per panel of the observation-space plot (uniform subsample of all trials' goals).
 MAX_GOALS_SHOWN = 2000
 
-# The paper's colours: blue, magenta, red, grey, black; taxels never touched (reachability table): open squares.
-C_EXACT = "#0072B2"
-C_ERROR = "#C51B7D"
-C_UNREACHED = "#D62728"
-C_GOAL = "0.55"
-C_UNREACHABLE = "#7F7F7F"
+# selftouch.palette's roles (the same colours as show, replay and the gym render; the paper's were
+# blue, magenta, red, grey): reliably exact, with error, unreached, goals, never touched.
+C_EXACT = palette.HEX["touched"]
+C_ERROR = palette.HEX["activated"]
+C_UNREACHED = palette.HEX["unreached"]
+C_GOAL = palette.HEX["goal"]
+C_UNREACHABLE = palette.HEX["unreachable"]
+#: Legend label of the taxels ``taxels.csv`` marks unreachable: the reachability table's "never".
+UNREACHABLE_LABEL = "never touched (reachability table)"
 
 
 def _marker(label: str, **kw) -> Line2D:
@@ -59,13 +65,13 @@ def plot_observation_space(
 
     The paper's rule: per trial a test taxel counts by its best try; a taxel's error is the mean
     of that error over the trials that reached some taxel, shown only when they are at least 60 %
-    of the trials. Grey: goals (uniform subsample of all trials); blue: *reliably exact*, the best
-    try exact in at least 60 % of the trials (the paper: an average error of 0, which the body's
-    noise makes almost impossible; :func:`~selftouch.plots.data.classify_targets`); this count is
-    not "exact", the mean number of test taxels reached exactly per trial of the other figures
-    and the report; magenta: with error (circle of radius error/5); red: reached in fewer than
-    60 % of the trials; grey open squares: taxels the reachability table marks never touched
-    (``taxels.csv`` reachable = false).
+    of the trials. Colours of :mod:`selftouch.palette`. Blue: goals (uniform subsample of all
+    trials); green: *reliably exact*, the best try exact in at least 60 % of the trials (the
+    paper: an average error of 0, which the body's noise makes almost impossible;
+    :func:`~selftouch.plots.data.classify_targets`); this count is not "exact", the mean number of
+    test taxels reached exactly per trial of the other figures and the report; orange: with error
+    (circle of radius error/5); red: reached in fewer than 60 % of the trials; grey open squares:
+    taxels the reachability table marks never touched (``taxels.csv`` reachable = false).
     High-res skins also show every taxel (black). Goal-space bounds dashed.
 
     Args:
@@ -104,7 +110,7 @@ def plot_observation_space(
                 marker="o",
                 markersize=2.5,
                 color=C_GOAL,
-                alpha=0.6,
+                alpha=0.35,
             ),
             _marker(
                 "reliably exact (exact in >= 60 % of trials)",
@@ -132,7 +138,7 @@ def plot_observation_space(
         if any_unreachable:
             handles.append(
                 _marker(
-                    "never touched (table)",
+                    UNREACHABLE_LABEL,
                     marker="s",
                     markersize=6,
                     markerfacecolor="none",
@@ -166,7 +172,7 @@ def _observation_panel(
             g["goal_v"] * M_TO_CM,
             s=1.2,
             color=C_GOAL,
-            alpha=0.35,
+            alpha=0.2,
             linewidths=0,
             rasterized=True,
             zorder=1,
@@ -408,7 +414,7 @@ def plot_taxel_difficulty(
                     "test taxel", marker="o", markersize=4, color="0.5", markeredgecolor="black"
                 ),
                 _marker(
-                    "never touched (table)",
+                    UNREACHABLE_LABEL,
                     marker="s",
                     markersize=6,
                     markerfacecolor="none",
