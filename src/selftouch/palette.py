@@ -11,7 +11,7 @@ role                colour     meaning
 ``activated``       orange     another taxel touched or activated (a target reached with an error)
 ``unreached``       red        a target that no movement touched
 ``goal``            blue       the target taxel aimed at
-``unreachable``     grey       no posture found touching it (a sampled search's lower bound)
+``unreachable``     grey       never touched by the reachability table's thorough search
 ``idle``            pale sand  skin that plays no role in the picture
 ==================  =========  ===================================================================
 
@@ -47,7 +47,7 @@ LABELS: dict[str, str] = {
     "activated": "other activated taxel",
     "unreached": "unreached target",
     "goal": "goal (target taxel)",
-    "unreachable": "no posture found (sampled)",
+    "unreachable": "never touched (reachability table)",
     "idle": "idle skin",
 }
 
