@@ -17,6 +17,9 @@ Study presets:
 - ``do-noise``: DGB 32x32, DGB + DO and DGB 32x32 exploring with CMA-ES's initial step (0.2 rad),
   torso and head low-res: whether DO's gain at equal movements is its optimisation or its search
   width.
+- ``sensitivity``: RGB, DGB 15x15 / 32x32 over a grid of inverse-model noises on the paper's four
+  settings, each strategy's noise chosen on tuning seeds, then confirmed with RGB + DO and DGB + DO
+  on fresh seeds (a two-stage study: :mod:`selftouch.experiments.sensitivity`).
 - ``rl``: deep RL (SAC + HER, PPO; ``selftouch[rl]``) against goal babbling (DGB 32x32, RGB) at
   the same movement budget (``--budget``, default :data:`RL_BUDGET`), torso and head low-res, 5
   trials each, evaluated the same way.
@@ -31,6 +34,7 @@ from selftouch.experiments.config import (
     RESOLUTIONS,
     ExperimentConfig,
 )
+from selftouch.experiments import sensitivity
 from selftouch.experiments.study import StudyConfig
 from selftouch.exploration.optimization import DirectOptimizationConfig
 from selftouch.validation import ParameterError, _suggest
@@ -195,6 +199,7 @@ _STUDIES: dict[str, tuple[str, list[dict[str, Any]]]] = {
             ({"inverse_sigma": DO_SIGMA0, "inverse_sigma_unit": "rad"},),
         ),
     ),
+    sensitivity.NAME: (sensitivity.describe_grid(), sensitivity.tuning_entries()),
     "rl": (
         f"Beyond the paper: deep RL (SAC + HER, PPO; needs selftouch[rl]) against goal babbling "
         f"(DGB 32x32, RGB) at equal movements on the body, torso and head low-res, 5 trials of "
@@ -223,6 +228,8 @@ def study_preset(name: str, **changes: Any) -> StudyConfig:
             f"Unknown study preset {name!r}.{_suggest(name, list(_STUDIES))} "
             f"Available: {list(_STUDIES)}."
         )
+    if name == sensitivity.NAME:
+        return sensitivity.tuning_study(**changes)
     _, entries = _STUDIES[name]
     fraction = _EVAL_FRACTIONS.get(name)
     if fraction and "n_iterations" in changes and "eval_every" not in changes:

@@ -134,9 +134,10 @@ def run_study(
     """Run every unfinished or damaged trial of ``study`` into ``out``; return the directory.
 
     A scheduler address is contacted first (``parallel.connect``), so that an unreachable one
-    leaves nothing behind.
+    leaves nothing behind. A staged study (:class:`~selftouch.experiments.sensitivity.
+    SensitivityStudy`) runs its tuning stage, then the confirmation stage derived from it.
     """
-    from selftouch.experiments.parallel import connect, iter_trials
+    from selftouch.experiments.parallel import connect
 
     rl = sorted({e.strategy for e in study.experiments if e.rl})
     if rl:  # before anything is written
@@ -147,40 +148,70 @@ def run_study(
         scheduler = connect(scheduler)
     out = Path(default_results_dir(study) if out is None else out)
     out.mkdir(parents=True, exist_ok=True)
-    with results_lock(out):
-        prepare_study_dir(study, out, force_new=force_new)
-        states = study_trials(study, out)
-        tasks: list[tuple[ExperimentConfig, int]] = []
-        redo: list[str] = []
-        for state in states:
-            if state.check.complete:
-                continue
-            tasks.append((state.config, state.trial))
-            if state.check.status == "damaged":
-                redo.append(
-                    f"redoing {state.config.name} trial {state.trial}: damaged "
-                    f"({'; '.join(state.check.problems)})"
+    from selftouch.experiments import sensitivity
+
+    tuning = study if isinstance(study, sensitivity.SensitivityStudy) else None
+    while True:
+        with results_lock(out):
+            if tuning is None:
+                prepare_study_dir(study, out, force_new=force_new)
+            else:  # a staged study: tuning, then the confirmation derived from it on disk
+                stage = sensitivity.stage_of(tuning, out)
+                study = stage.study
+                prepare_study_dir(
+                    study,
+                    out,
+                    force_new=force_new,
+                    replaces=stage.replaces,
+                    record={sensitivity.NAME: stage.record},
                 )
-        # longest trials first, so that parallel workers finish together (results do not depend
-        # on the order)
-        tasks.sort(key=lambda task: -_expected_cost(task[0]))
-        bar = Progress(
-            enabled=progress,
-            trials_total=len(states),
-            trials_done=len(states) - len(tasks),
-            iterations_total=sum(config.n_iterations for config, _ in tasks),
-        )
-        for line in redo:
-            bar.note(line)
-        try:
-            for result in iter_trials(
-                tasks, workers=workers, scheduler=scheduler, on_progress=bar.iterations
-            ):
-                _write_trial(result, trial_dir(out / result.config.name, result.trial))
-                bar.trial_done(result)
-        finally:
-            bar.close()
-    return out
+            _run_trials(study, out, workers, scheduler, progress)
+        if tuning is None or stage.final:
+            return out
+        force_new = False
+
+
+def _run_trials(
+    study: StudyConfig,
+    out: Path,
+    workers: int,
+    scheduler: DaskScheduler | None,
+    progress: bool,
+) -> None:
+    """Run the unfinished or damaged trials of a prepared study directory."""
+    from selftouch.experiments.parallel import iter_trials
+
+    states = study_trials(study, out)
+    tasks: list[tuple[ExperimentConfig, int]] = []
+    redo: list[str] = []
+    for state in states:
+        if state.check.complete:
+            continue
+        tasks.append((state.config, state.trial))
+        if state.check.status == "damaged":
+            redo.append(
+                f"redoing {state.config.name} trial {state.trial}: damaged "
+                f"({'; '.join(state.check.problems)})"
+            )
+    # longest trials first, so that parallel workers finish together (results do not depend
+    # on the order)
+    tasks.sort(key=lambda task: -_expected_cost(task[0]))
+    bar = Progress(
+        enabled=progress,
+        trials_total=len(states),
+        trials_done=len(states) - len(tasks),
+        iterations_total=sum(config.n_iterations for config, _ in tasks),
+    )
+    for line in redo:
+        bar.note(line)
+    try:
+        for result in iter_trials(
+            tasks, workers=workers, scheduler=scheduler, on_progress=bar.iterations
+        ):
+            _write_trial(result, trial_dir(out / result.config.name, result.trial))
+            bar.trial_done(result)
+    finally:
+        bar.close()
 
 
 def _expected_cost(config: ExperimentConfig) -> float:

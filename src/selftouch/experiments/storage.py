@@ -295,8 +295,19 @@ def default_results_dir(study: StudyConfig, root: str | Path = "results") -> Pat
     return Path(root) / f"{study.name}-{study.hash[:8]}"
 
 
-def prepare_study_dir(study: StudyConfig, out: str | Path, *, force_new: bool = False) -> Path:
-    """Create ``out`` with ``study.json`` and every experiment's files; refuse a different study."""
+def prepare_study_dir(
+    study: StudyConfig,
+    out: str | Path,
+    *,
+    force_new: bool = False,
+    replaces: tuple[str, ...] = (),
+    record: dict[str, Any] | None = None,
+) -> Path:
+    """Create ``out`` with ``study.json`` and every experiment's files; refuse a different study.
+
+    ``replaces``: hashes of a staged study's earlier stages, whose ``study.json`` this one may
+    overwrite; ``record``: extra ``study.json`` entries (e.g. the ``sensitivity`` table).
+    """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     study_file = out / STUDY_FILE
@@ -307,7 +318,7 @@ def prepare_study_dir(study: StudyConfig, out: str | Path, *, force_new: bool = 
         if not force_new:
             raise
         old = None
-    if old is not None and old.get("hash") != study.hash:
+    if old is not None and old.get("hash") != study.hash and old.get("hash") not in replaces:
         if not force_new:
             raise ResultsConflictError(
                 f"{out} holds a different study ({old.get('name')!r}, hash "
@@ -335,6 +346,7 @@ def prepare_study_dir(study: StudyConfig, out: str | Path, *, force_new: bool = 
                 "created": created,
                 "package_version": selftouch.__version__,
                 "config": study.to_dict(),
+                **(record or {}),
             }
         ),
     )

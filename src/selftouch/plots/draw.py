@@ -10,6 +10,7 @@ from matplotlib.figure import Figure
 
 from .figures import plot_mre, plot_summary, plot_touches, plot_variant_effect, save_figure
 from .load import Results, load_results
+from .sensitivity import sensitivity_figures, sensitivity_record
 from .spaces import plot_interest_maps, plot_observation_space, plot_taxel_difficulty
 from .whole_body_figures import whole_body_figures
 
@@ -22,6 +23,9 @@ FIGURES_DIR = "figures"
 def _figures(r: Results) -> list[tuple[str, Callable[[], Figure | None]]]:
     """Every figure of these results: (file stem, drawing function), in drawing order."""
     out: list[tuple[str, Callable[[], Figure | None]]] = []
+    if sensitivity_record(r) is not None:
+        # tuning and fresh trials of one strategy share a setting: only the sweep figures
+        return sensitivity_figures(r)
     if r.experiments:  # single-part experiments (whole-body ones have their own figures)
         out += [
             ("mre_vs_iterations", lambda: plot_mre(r, x="iterations")),
@@ -61,7 +65,8 @@ def plot_results(
     per whole-body setting ``module_choices_<setting>``, ``module_exact_<setting>``,
     ``module_mre_<setting>``, ``module_exact_by_chosen_<setting>``,
     ``module_mre_by_chosen_<setting>`` and ``module_spaces_<setting>__<strategy>``
-    (:mod:`selftouch.plots.whole_body_figures`).
+    (:mod:`selftouch.plots.whole_body_figures`). A sensitivity study gets ``sensitivity_<task>``
+    only (:mod:`selftouch.plots.sensitivity`).
 
     Args:
         results_dir: the results directory.

@@ -6,7 +6,8 @@ gain; reaching the head works better than the torso; the hardest taxels are on t
 torso. Each function below returns one :class:`~selftouch.plots.compare.Draft` per comparison and
 basis (equal iterations, equal movements); :func:`all_findings` adds the ablation studies' findings
 (:mod:`selftouch.plots.ablations`) and the whole-body study's
-(:mod:`selftouch.plots.whole_body_findings`), corrects every p-value of the report together (Holm)
+(:mod:`selftouch.plots.whole_body_findings`) and the sensitivity study's
+(:mod:`selftouch.plots.sensitivity`: findings 3 and 4 at tuned noise), corrects every p-value of the report together (Holm)
 and gives the verdicts.
 
 The paper's findings are checked on every setting whose experiments run the paper's strategies
@@ -487,8 +488,11 @@ def all_findings(results: Results) -> list[Finding]:
     """The paper's, the ablation studies' and the whole-body study's findings, Holm-corrected
     together (one family), with verdicts."""
     from .ablations import ablation_findings
+    from .sensitivity import is_sensitivity_experiment, sensitivity_findings
     from .whole_body_findings import whole_body_findings
 
+    tuned = sensitivity_findings(results)
+    rest = results.without(lambda e: is_sensitivity_experiment(results, e))
     return finalize(
-        [*paper_findings(results), *ablation_findings(results), *whole_body_findings(results)]
+        [*tuned, *paper_findings(rest), *ablation_findings(rest), *whole_body_findings(rest)]
     )

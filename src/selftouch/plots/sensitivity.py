@@ -1,0 +1,448 @@
+"""The ``sensitivity`` study's figures and findings: the paper's findings 3 and 4 at tuned noise.
+
+``study.json`` of the study (:mod:`selftouch.experiments.sensitivity`) records the tuning and the
+fresh root seeds, the grid, the scripts' values and, per ``<task>__<strategy>``, the noise chosen
+on the tuning trials. From it:
+
+- :func:`plot_sensitivity` draws, per task, exact reaches and MRE at the final checkpoint of the
+  tuning trials against the inverse-model noise (log x axis), one line per strategy with its 95 %
+  t-interval, the chosen noise and the scripts' values marked, and the fresh trials at the chosen
+  noise (and DO, which has no inverse noise) beside them.
+- :func:`sensitivity_findings` checks the paper's "DGB reaches the most taxels" and "DO brings no
+  clear gain" on the FRESH trials, once with every strategy at its tuned noise and once at the
+  scripts' values; the tuning trials play no part in these tests.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from matplotlib.figure import Figure
+
+from .analysis import mean_ci
+from .compare import BASES, Draft, Rule
+from .figures import strategy_styles
+from .findings import dgb_most_taxels, do_no_clear_gain
+from .load import Experiment, Results
+
+__all__ = [
+    "RULES",
+    "sensitivity_record",
+    "is_sensitivity_experiment",
+    "tuning_table",
+    "plot_sensitivity",
+    "sensitivity_figures",
+    "sensitivity_findings",
+]
+
+_TUNED_TEXT = (
+    "Each strategy at its tuned inverse-model noise: per setting and strategy the noise of the "
+    "grid with the highest mean test taxels reached exactly at the final checkpoint of the "
+    "tuning trials (their own root seed); the test is on fresh trials (the study's seed) that "
+    "played no part in the choice. DO strategies have no inverse noise (CMA-ES starts at the "
+    "noise-free nearest neighbour) and run at their one configuration. "
+)
+_SCRIPTS_TEXT = (
+    "Each strategy at the 2019 scripts' inverse-model noise (RGB 0.1 x joint range, DGB 0.05 "
+    "rad), on the same fresh trials as the tuned comparison. "
+)
+
+#: The sensitivity study's findings as data: the paper's findings 3 and 4, tuned and at the
+#: scripts' values.
+RULES: dict[str, Rule] = {
+    r.id: r
+    for r in (
+        Rule(
+            "dgb-most-taxels-tuned",
+            "DGB reaches the most taxels (tuned noise)",
+            "sensitivity",
+            "effect",
+            "best DGB minus best other strategy, test taxels reached exactly",
+            _TUNED_TEXT + "Among the strategies without DO, the best DGB variant reaches more "
+            "test taxels exactly than the best other strategy; one-sided Welch t-test.",
+        ),
+        Rule(
+            "dgb-most-taxels-scripts",
+            "DGB reaches the most taxels (scripts' noise)",
+            "sensitivity",
+            "effect",
+            "best DGB minus best other strategy, test taxels reached exactly",
+            _SCRIPTS_TEXT + "Among the strategies without DO, the best DGB variant reaches more "
+            "test taxels exactly than the best other strategy; one-sided Welch t-test.",
+        ),
+        Rule(
+            "do-no-clear-gain-tuned",
+            "DO brings no clear gain (over X at its tuned noise)",
+            "sensitivity",
+            "absence",
+            "X + DO minus X, test taxels reached exactly",
+            _TUNED_TEXT + "X + DO against X at X's tuned noise: a clear gain is significantly "
+            "more test taxels reached exactly or a significantly lower MRE (one-sided Welch "
+            "t-tests; p = twice the smaller); the finding holds unless the gain is significant.",
+        ),
+        Rule(
+            "do-no-clear-gain-scripts",
+            "DO brings no clear gain (over X at the scripts' noise)",
+            "sensitivity",
+            "absence",
+            "X + DO minus X, test taxels reached exactly",
+            _SCRIPTS_TEXT + "X + DO against X: a clear gain is significantly more test taxels "
+            "reached exactly or a significantly lower MRE (one-sided Welch t-tests; p = twice "
+            "the smaller); the finding holds unless the gain is significant.",
+        ),
+    )
+}
+
+_KINDS = {"tuned": "tuned noise", "scripts": "scripts' noise"}
+
+
+def sensitivity_record(results: Results) -> dict[str, Any] | None:
+    """The ``sensitivity`` table of ``study.json`` once the fresh stage exists, else None."""
+    record = results.study.get("sensitivity") if results.study else None
+    if not isinstance(record, dict) or record.get("stage") != "fresh":
+        return None
+    return record
+
+
+def is_sensitivity_experiment(results: Results, e: Experiment) -> bool:
+    """Whether ``e`` belongs to the sensitivity study of ``results`` (tuning or fresh)."""
+    record = results.study.get("sensitivity") if results.study else None
+    if not isinstance(record, dict):
+        return False
+    return e.name in record.get("tuning", []) or e.name in record.get("fresh", [])
+
+
+def _phase(record: dict[str, Any], e: Experiment) -> str:
+    return "tuning" if e.name in record.get("tuning", []) else "fresh"
+
+
+def _noise(e: Experiment) -> tuple[float, str] | None:
+    sigma, unit = e.config.get("inverse_sigma"), e.config.get("inverse_sigma_unit")
+    return None if sigma is None else (float(sigma), str(unit))
+
+
+def _key(e: Experiment) -> str:
+    return f"{e.task}__{e.strategy}"
+
+
+def _matches(noise: tuple[float, str] | None, table: dict[str, Any] | None) -> bool:
+    if noise is None or table is None:
+        return False
+    return bool(np.isclose(noise[0], float(table["sigma"])) and noise[1] == table["unit"])
+
+
+def _noise_text(noise: tuple[float, str] | dict[str, Any]) -> str:
+    if isinstance(noise, dict):
+        noise = (float(noise["sigma"]), str(noise["unit"]))
+    return f"{noise[0]:g} rad" if noise[1] == "rad" else f"{noise[0]:g} x joint range"
+
+
+def _view(results: Results, record: dict[str, Any], kind: str) -> tuple[Results, dict[str, str]]:
+    """The fresh experiments at each strategy's tuned (or scripts') noise, plus DO, with each
+    task's setting renamed ``<task>@<kind>``; and per task the noises used, in words."""
+    chosen = record.get("choice", {})
+    scripts = record.get("scripts", {})
+    kept: list[Experiment] = []
+    noises: dict[str, list[str]] = {}
+    for e in results.experiments:
+        if not is_sensitivity_experiment(results, e) or _phase(record, e) != "fresh":
+            continue
+        noise = _noise(e)
+        if e.is_direct_optimization:
+            pick = noise is None
+        else:
+            table = chosen.get(_key(e), {}) if kind == "tuned" else scripts.get(e.strategy)
+            pick = _matches(noise, table)
+            if pick and noise is not None:
+                noises.setdefault(e.task, []).append(f"{e.strategy_label} {_noise_text(noise)}")
+        if pick:
+            kept.append(
+                dataclasses.replace(
+                    e,
+                    setting=f"{e.task}@{kind}",
+                    setting_label=f"{e.task_label}; {_KINDS[kind]}",
+                    variant={},
+                )
+            )
+    names = {e.name: e.setting for e in kept}
+
+    def rename(frame: pd.DataFrame) -> pd.DataFrame:
+        if frame.empty:
+            return frame
+        frame = frame[frame["experiment"].isin(list(names))]
+        return frame.assign(setting=frame["experiment"].map(names))
+
+    view = dataclasses.replace(
+        results,
+        experiments=kept,
+        metrics=rename(results.metrics),
+        tests=rename(results.tests),
+    )
+    return view, {task: ", ".join(v) for task, v in noises.items()}
+
+
+def _relabel(draft: Draft, kind: str, noises: str) -> Draft:
+    rule = RULES[f"{draft.rule.id}-{kind}"]
+    group = draft.group.split(": ")[0] if rule.id.startswith("do-") else draft.group
+    pair = draft.group[len(group) :]
+    label = f"{group}; {_KINDS[kind]}{pair}"
+    where = "chosen on tuning seeds" if kind == "tuned" else "the scripts' values"
+    evidence = draft.evidence + (f"; noise ({where}): {noises}" if noises else "")
+    return dataclasses.replace(
+        draft, rule=rule, setting=label, group=label, variant=_KINDS[kind], evidence=evidence
+    )
+
+
+def sensitivity_findings(results: Results) -> list[Draft]:
+    """Findings 3 and 4 on the fresh trials, at tuned noise and at the scripts' values."""
+    record = sensitivity_record(results)
+    if record is None:
+        return []
+    drafts: list[Draft] = []
+    for kind in ("tuned", "scripts"):
+        view, noises = _view(results, record, kind)
+        for setting in view.settings:
+            task = setting.rsplit("@", 1)[0]
+            for basis in BASES:
+                for func in (dgb_most_taxels, do_no_clear_gain):
+                    drafts.extend(
+                        _relabel(d, kind, noises.get(task, "")) for d in func(view, setting, basis)
+                    )
+    return drafts
+
+
+# --------------------------------------------------------------------------------------------------
+# figures
+
+
+def _range_equivalent(e: Experiment, ratio: float) -> float:
+    """``ratio`` x joint range in rad, averaged over the arm's joints (for the x axis)."""
+    low, high = e.space.get("joint_low"), e.space.get("joint_high")
+    if not low or not high:
+        return float("nan")
+    return float(ratio * np.mean(np.asarray(high, float) - np.asarray(low, float)))
+
+
+def _finals(results: Results, e: Experiment) -> pd.DataFrame:
+    m = results.metrics[results.metrics["experiment"] == e.name]
+    return m[m["iteration"] == m.groupby("trial")["iteration"].transform("max")]
+
+
+def tuning_table(results: Results) -> pd.DataFrame:
+    """Per sensitivity experiment: task, strategy, phase, noise (sigma, unit, x in rad), and mean
+    and 95 % t-interval of exact reaches and MRE at the final checkpoint."""
+    record = results.study.get("sensitivity") if results.study else None
+    rows = []
+    if not isinstance(record, dict):
+        return pd.DataFrame()
+    for e in results.experiments:
+        if not is_sensitivity_experiment(results, e):
+            continue
+        noise = _noise(e)
+        final = _finals(results, e)
+        exact = mean_ci(final["reached_exact"].to_numpy(float))
+        mre = mean_ci(final["mre_cm"].to_numpy(float))
+        if noise is None:
+            x = float("nan")
+        elif noise[1] == "rad":
+            x = noise[0]
+        else:
+            x = _range_equivalent(e, noise[0])
+        rows.append(
+            {
+                "experiment": e.name,
+                "task": e.task,
+                "task_label": e.task_label,
+                "strategy": e.strategy,
+                "strategy_label": e.strategy_label,
+                "phase": _phase(record, e),
+                "sigma": np.nan if noise is None else noise[0],
+                "unit": None if noise is None else noise[1],
+                "x": x,
+                "exact": exact.mean,
+                "exact_lo": exact.low,
+                "exact_hi": exact.high,
+                "mre": mre.mean,
+                "mre_lo": mre.low,
+                "mre_hi": mre.high,
+                "n": exact.n,
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def plot_sensitivity(results: Results, task: str) -> Figure | None:
+    """Exact reaches and MRE at the final checkpoint against the inverse-model noise, one task."""
+    record = results.study.get("sensitivity") if results.study else None
+    table = tuning_table(results)
+    if table.empty or not isinstance(record, dict):
+        return None
+    table = table[table["task"] == task]
+    tuning = table[table["phase"] == "tuning"]
+    if tuning.empty:
+        return None
+    fresh = table[table["phase"] == "fresh"]
+    choice = record.get("choice", {})
+    strategies = list(dict.fromkeys([*tuning["strategy"], *fresh["strategy"]]))
+    styles = strategy_styles(strategies)
+    fig = Figure(figsize=(7.0, 2.9), layout="constrained")
+    axes = fig.subplots(1, 2)
+    n_tune = int(tuning["n"].min())
+    n_fresh = int(fresh["n"].min()) if not fresh.empty else 0
+    ticks = sorted({float(x) for x in tuning.loc[tuning["unit"] == "rad", "x"]})
+    for ax, (col, ylabel) in zip(
+        axes, (("exact", "test taxels reached exactly"), ("mre", "MRE (cm)")), strict=True
+    ):
+        offsets = np.linspace(-0.04, 0.04, max(len(strategies), 1))
+        for i, strategy in enumerate(strategies):
+            st = styles[strategy]
+            shift = 10 ** offsets[i]  # a small horizontal shift on the log axis, per strategy
+            rows = tuning[tuning["strategy"] == strategy]
+            label = (rows["strategy_label"].tolist() or [strategy])[0]
+            rad = rows[rows["unit"] == "rad"].sort_values("x")
+            if not rad.empty:
+                ax.plot(rad["x"], rad[col], color=st["color"], marker=st["marker"], label=label)
+                ax.fill_between(
+                    rad["x"],
+                    rad[f"{col}_lo"],
+                    rad[f"{col}_hi"],
+                    color=st["color"],
+                    alpha=0.15,
+                    linewidth=0,
+                )
+            rr = rows[rows["unit"] == "range_ratio"]
+            for r in rr.itertuples():
+                ax.errorbar(
+                    [r.x * shift],
+                    [getattr(r, col)],
+                    yerr=_yerr(r, col),
+                    color=st["color"],
+                    marker=st["marker"],
+                    markerfacecolor="white",
+                    linestyle="none",
+                    capsize=2,
+                    linewidth=0.8,
+                )
+            picked = choice.get(f"{task}__{strategy}")
+            if picked is not None:
+                at = rows[
+                    np.isclose(rows["sigma"], float(picked["sigma"]))
+                    & (rows["unit"] == picked["unit"])
+                ]
+                ax.scatter(
+                    at["x"],
+                    at[col],
+                    s=90,
+                    facecolors="none",
+                    edgecolors=st["color"],
+                    linewidths=1.2,
+                    zorder=5,
+                )
+                conf = fresh[
+                    (fresh["strategy"] == strategy)
+                    & np.isclose(fresh["sigma"], float(picked["sigma"]))
+                    & (fresh["unit"] == picked["unit"])
+                ]
+                for r in conf.itertuples():
+                    ax.errorbar(
+                        [r.x * shift * 1.12],
+                        [getattr(r, col)],
+                        yerr=_yerr(r, col),
+                        color=st["color"],
+                        marker="*",
+                        markersize=7,
+                        linestyle="none",
+                        capsize=2,
+                        linewidth=0.8,
+                        zorder=6,
+                    )
+        for r in fresh[fresh["unit"].isna()].itertuples():  # DO: no inverse noise
+            st = styles[r.strategy]
+            ax.errorbar(
+                [0.2],
+                [getattr(r, col)],
+                yerr=_yerr(r, col),
+                color=st["color"],
+                marker=st["marker"],
+                markersize=6,
+                linestyle="none",
+                capsize=2,
+                linewidth=0.9,
+                label=f"{r.strategy_label} (CMA-ES step 0.2 rad)" if col == "exact" else None,
+                zorder=6,
+            )
+        for x, text in _script_marks(tuning):
+            ax.axvline(x, color="0.45", linestyle=":", linewidth=0.8, zorder=0)
+            if col == "exact":
+                ax.annotate(
+                    text,
+                    (x, 1.0),
+                    xycoords=("data", "axes fraction"),
+                    rotation=90,
+                    ha="right",
+                    va="top",
+                    fontsize=6.5,
+                    color="0.35",
+                )
+        ax.set_xscale("log")
+        ax.set_xticks(ticks, [f"{t:g}" for t in ticks])
+        ax.minorticks_off()
+        ax.set_xlabel("inverse-model noise sigma (rad)")
+        ax.set_ylabel(ylabel)
+    label = tuning["task_label"].iloc[0]
+    fig.suptitle(
+        f"{label}: final checkpoint against the exploration noise (lines: tuning, {n_tune} "
+        f"trials; stars: fresh seeds, {n_fresh} trials)",
+        fontsize=8.5,
+    )
+    handles, labels = axes[0].get_legend_handles_labels()
+    from matplotlib.lines import Line2D
+
+    handles += [
+        Line2D([], [], color="0.3", marker="o", markerfacecolor="white", linestyle="none"),
+        Line2D(
+            [], [], color="0.3", marker="o", markersize=9, markerfacecolor="none", linestyle="none"
+        ),
+        Line2D([], [], color="0.3", marker="*", markersize=7, linestyle="none"),
+    ]
+    labels += [
+        "0.1 x joint range (at its mean in rad)",
+        "chosen on tuning seeds",
+        "chosen noise, fresh seeds",
+    ]
+    fig.legend(handles, labels, loc="outside lower center", ncol=4, fontsize=6.5)
+    return fig
+
+
+def _yerr(r: Any, col: str) -> np.ndarray:
+    mid, lo, hi = getattr(r, col), getattr(r, f"{col}_lo"), getattr(r, f"{col}_hi")
+    if not (np.isfinite(lo) and np.isfinite(hi)):
+        return np.zeros((2, 1))
+    return np.array([[mid - lo], [hi - mid]])
+
+
+def _script_marks(tuning: pd.DataFrame) -> list[tuple[float, str]]:
+    """The scripts' values on the x axis: DGB's 0.05 rad and RGB's 0.1 x joint range."""
+    marks = []
+    dgb = tuning[(tuning["unit"] == "rad") & np.isclose(tuning["sigma"], 0.05)]
+    if not dgb.empty:
+        marks.append((0.05, "DGB scripts 0.05 rad"))
+    rgb = tuning[(tuning["unit"] == "range_ratio") & np.isclose(tuning["sigma"], 0.1)]
+    if not rgb.empty:
+        marks.append((float(rgb["x"].iloc[0]), "RGB scripts 0.1 x range"))
+    return marks
+
+
+def sensitivity_figures(results: Results) -> list[tuple[str, Any]]:
+    """The sensitivity figures of these results: (file stem, drawing function)."""
+    if sensitivity_record(results) is None:
+        return []
+    tasks = list(
+        dict.fromkeys(e.task for e in results.experiments if is_sensitivity_experiment(results, e))
+    )
+    return [
+        (f"sensitivity_{task}", (lambda t=task: plot_sensitivity(results, t))) for task in tasks
+    ]
