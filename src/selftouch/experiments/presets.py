@@ -29,12 +29,12 @@ from __future__ import annotations
 
 from typing import Any
 
+from selftouch.experiments import sensitivity
 from selftouch.experiments.config import (
     PAPER_STRATEGIES,
     RESOLUTIONS,
     ExperimentConfig,
 )
-from selftouch.experiments import sensitivity
 from selftouch.experiments.study import StudyConfig
 from selftouch.exploration.optimization import DirectOptimizationConfig
 from selftouch.validation import ParameterError, _suggest

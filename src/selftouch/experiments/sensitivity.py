@@ -24,9 +24,9 @@ disk, so it is the same).
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -126,11 +126,11 @@ def tuning_entries() -> list[dict[str, Any]]:
     ]
 
 
-def _as_tuning(config: ExperimentConfig) -> ExperimentConfig:
+def _as_tuning(config: ExperimentConfig, n_tuning: int | None) -> ExperimentConfig:
     return dataclasses.replace(
         config,
         seed=config.seed + TUNING_SEED_OFFSET,
-        n_trials=tuning_trials(config.n_trials),
+        n_trials=tuning_trials(config.n_trials) if n_tuning is None else n_tuning,
         label=config.name + TUNING_SUFFIX,
     )
 
@@ -145,11 +145,19 @@ class SensitivityStudy(StudyConfig):
     """Trials per experiment of the confirmation stage (fresh seeds)."""
 
 
-def tuning_study(**changes: Any) -> SensitivityStudy:
+def tuning_study(
+    *, tasks: Sequence[str] | None = None, n_tuning: int | None = None, **changes: Any
+) -> SensitivityStudy:
     """The tuning stage of the study; ``changes`` are as for a confirmation experiment (``n_trials``
-    is the confirmation's, ``seed`` the fresh root seed)."""
+    is the confirmation's, ``seed`` the fresh root seed); ``tasks`` (e.g. ``["right-torso-low"]``)
+    keeps only those tasks, ``n_tuning`` sets the tuning trials (default :func:`tuning_trials`)."""
     configs = [ExperimentConfig(**{**entry, **changes}) for entry in tuning_entries()]
-    tuning = {c.name: c for c in map(_as_tuning, configs)}  # the toy body has one task per res
+    if tasks is not None:
+        configs = [c for c in configs if c.task_name in tasks]
+        if not configs:
+            raise ParameterError(f"tasks {list(tasks)!r} match no task of the study.")
+    # the toy body has one task per resolution: keep one experiment per name
+    tuning = {c.name: c for c in (_as_tuning(c, n_tuning) for c in configs)}
     return SensitivityStudy(
         name=NAME,
         experiments=tuple(tuning.values()),
