@@ -25,6 +25,7 @@ from .data import all_notes
 from .draw import FIGURES_DIR, figure_names, plot_results
 from .findings import all_findings
 from .load import Results, load_results
+from .sensitivity import sensitivity_sections
 from .tables import SUMMARY_COLUMNS, strategy_tests, summary_table
 
 __all__ = ["write_report", "report_context", "render", "findings_json", "FORMATS"]
@@ -93,9 +94,10 @@ def _finding_rows(findings: list[Finding], refs: dict[str, str]) -> list[dict[st
 def _rules(findings: list[Finding]) -> list[dict[str, str]]:
     from .ablations import RULES as ABLATION_RULES
     from .findings import RULES as PAPER_RULES
+    from .sensitivity import RULES as SENSITIVITY_RULES
     from .whole_body_findings import RULES as WHOLE_BODY_RULES
 
-    rules = {**PAPER_RULES, **ABLATION_RULES, **WHOLE_BODY_RULES}
+    rules = {**PAPER_RULES, **ABLATION_RULES, **WHOLE_BODY_RULES, **SENSITIVITY_RULES}
     used = list(dict.fromkeys(f.id for f in findings))
     return [
         {
@@ -342,7 +344,15 @@ def report_context(results: Results, fmt: str, out: Path, fig_dir: Path) -> dict
         if (fig_dir / f"{n}.png").is_file()
     ]
     sections = []
-    for setting in r.settings:
+    # a sensitivity study: one section per task (its settings mix tuning and fresh trials)
+    for s in sensitivity_sections(r):
+        png = fig_dir / f"{s.pop('figure')}.png"
+        s["tests"] = _tests(s["tests"])
+        caption = "Exact reaches and MRE at the final checkpoint against the inverse-model noise."
+        s["figures"] = [{"name": png.stem, "caption": caption, "src": _image(png, fmt, out)}]
+        s["figures"] = s["figures"] if png.is_file() else []
+        sections.append(s)
+    for setting in [] if sections else r.settings:
         tab = summary_table(r, setting)
         notes = r.notes_of(setting)
         sec_figs = []

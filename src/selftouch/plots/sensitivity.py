@@ -36,6 +36,7 @@ __all__ = [
     "plot_sensitivity",
     "sensitivity_figures",
     "sensitivity_findings",
+    "sensitivity_sections",
 ]
 
 _TUNED_TEXT = (
@@ -47,7 +48,8 @@ _TUNED_TEXT = (
 )
 _SCRIPTS_TEXT = (
     "Each strategy at the 2019 scripts' inverse-model noise (RGB 0.1 x joint range, DGB 0.05 "
-    "rad), on the same fresh trials as the tuned comparison. "
+    "rad), on the same fresh trials as the tuned comparison (the study's seed; they played no "
+    "part in the choice). "
 )
 
 #: The sensitivity study's findings as data: the paper's findings 3 and 4, tuned and at the
@@ -167,6 +169,7 @@ def _view(results: Results, record: dict[str, Any], kind: str) -> tuple[Results,
                     variant={},
                 )
             )
+    kept = [_as_paired(e, kept) for e in kept]
     names = {e.name: e.setting for e in kept}
 
     def rename(frame: pd.DataFrame) -> pd.DataFrame:
@@ -182,6 +185,22 @@ def _view(results: Results, record: dict[str, Any], kind: str) -> tuple[Results,
         tests=rename(results.tests),
     )
     return view, {task: ", ".join(v) for task, v in noises.items()}
+
+
+def _as_paired(e: Experiment, kept: list[Experiment]) -> Experiment:
+    """A DO experiment with the inverse noise of its X in ``kept`` (DO does not use it), so that
+    finding 4 pairs X + DO with X at X's tuned noise."""
+    if not e.is_direct_optimization:
+        return e
+
+    def rest(x: Experiment) -> dict[str, Any]:
+        return {k: v for k, v in x.without_do.items() if k != "inverse"}
+
+    for x in kept:
+        if not x.is_direct_optimization and rest(x) == rest(e):
+            config = {**e.strategy_config, "inverse": x.strategy_config.get("inverse")}
+            return dataclasses.replace(e, strategy_config=config)
+    return e
 
 
 def _relabel(draft: Draft, kind: str, noises: str) -> Draft:
@@ -359,10 +378,11 @@ def plot_sensitivity(results: Results, task: str) -> Figure | None:
                         linewidth=0.8,
                         zorder=6,
                     )
-        for r in fresh[fresh["unit"].isna()].itertuples():  # DO: no inverse noise
+        do_rows = list(fresh[fresh["unit"].isna()].itertuples())
+        for j, r in enumerate(do_rows):  # DO: no inverse noise; at CMA-ES's step, side by side
             st = styles[r.strategy]
             ax.errorbar(
-                [0.2],
+                [0.2 * 10 ** (0.05 * (j - (len(do_rows) - 1) / 2))],
                 [getattr(r, col)],
                 yerr=_yerr(r, col),
                 color=st["color"],
@@ -371,32 +391,34 @@ def plot_sensitivity(results: Results, task: str) -> Figure | None:
                 linestyle="none",
                 capsize=2,
                 linewidth=0.9,
-                label=f"{r.strategy_label} (CMA-ES step 0.2 rad)" if col == "exact" else None,
+                label=f"{r.strategy_label} (fresh; CMA-ES step 0.2 rad)"
+                if col == "exact"
+                else None,
                 zorder=6,
             )
         for x, text in _script_marks(tuning):
             ax.axvline(x, color="0.45", linestyle=":", linewidth=0.8, zorder=0)
-            if col == "exact":
-                ax.annotate(
-                    text,
-                    (x, 1.0),
-                    xycoords=("data", "axes fraction"),
-                    rotation=90,
-                    ha="right",
-                    va="top",
-                    fontsize=6.5,
-                    color="0.35",
-                )
+            ax.annotate(
+                text,
+                (x, 1.01),
+                xycoords=("data", "axes fraction"),
+                ha="center",
+                va="bottom",
+                fontsize=6.5,
+                color="0.3",
+            )
         ax.set_xscale("log")
         ax.set_xticks(ticks, [f"{t:g}" for t in ticks])
         ax.minorticks_off()
+        ax.set_ylim(bottom=0)
         ax.set_xlabel("inverse-model noise sigma (rad)")
         ax.set_ylabel(ylabel)
     label = tuning["task_label"].iloc[0]
     fig.suptitle(
-        f"{label}: final checkpoint against the exploration noise (lines: tuning, {n_tune} "
-        f"trials; stars: fresh seeds, {n_fresh} trials)",
-        fontsize=8.5,
+        f"{label}: final checkpoint against the exploration noise\n"
+        f"lines and bands: tuning seeds, mean and 95 % t-interval over {n_tune} trials; "
+        f"stars: the chosen noise on fresh seeds ({n_fresh} trials)",
+        fontsize=8,
     )
     handles, labels = axes[0].get_legend_handles_labels()
     from matplotlib.lines import Line2D
@@ -429,10 +451,10 @@ def _script_marks(tuning: pd.DataFrame) -> list[tuple[float, str]]:
     marks = []
     dgb = tuning[(tuning["unit"] == "rad") & np.isclose(tuning["sigma"], 0.05)]
     if not dgb.empty:
-        marks.append((0.05, "DGB scripts 0.05 rad"))
+        marks.append((0.05, "DGB scripts"))
     rgb = tuning[(tuning["unit"] == "range_ratio") & np.isclose(tuning["sigma"], 0.1)]
     if not rgb.empty:
-        marks.append((float(rgb["x"].iloc[0]), "RGB scripts 0.1 x range"))
+        marks.append((float(rgb["x"].iloc[0]), "RGB scripts"))
     return marks
 
 
@@ -446,3 +468,80 @@ def sensitivity_figures(results: Results) -> list[tuple[str, Any]]:
     return [
         (f"sensitivity_{task}", (lambda t=task: plot_sensitivity(results, t))) for task in tasks
     ]
+
+
+def _ci_text(mid: float, lo: float, hi: float, nd: int) -> str:
+    if not np.isfinite(mid):
+        return "n/a"
+    if not (np.isfinite(lo) and np.isfinite(hi)):
+        return f"{mid:.{nd}f}"
+    return f"{mid:.{nd}f} [{lo:.{nd}f}, {hi:.{nd}f}]"
+
+
+def _notes(results: Results, task: str) -> list[str]:
+    notes: dict[str, None] = {}
+    for e in results.experiments:
+        if e.task == task:
+            notes.update(dict.fromkeys(e.notes))
+    return list(notes)
+
+
+def sensitivity_sections(results: Results) -> list[dict[str, Any]]:
+    """The report's sections of a sensitivity study, one per task: the tuning and fresh means per
+    noise, the choice, Welch tests at the tuned noise (fresh trials) and the figure's stem."""
+    from .tables import strategy_tests
+
+    record = sensitivity_record(results)
+    if record is None:
+        return []
+    table = tuning_table(results)
+    choice = record.get("choice", {})
+    tuned, _ = _view(results, record, "tuned")
+    out = []
+    for task, rows in table.groupby("task", sort=False):
+        body = []
+        for r in rows.sort_values(
+            ["phase", "strategy", "unit", "sigma"], ascending=[False, True, True, True]
+        ).itertuples():
+            swept = isinstance(r.unit, str)  # DO has no inverse noise
+            noise = _noise_text((float(r.sigma), str(r.unit))) if swept else "none (DO)"
+            picked = choice.get(f"{task}__{r.strategy}")
+            chosen = swept and _matches((float(r.sigma), str(r.unit)), picked)
+            body.append(
+                [
+                    str(r.strategy_label),
+                    "tuning" if r.phase == "tuning" else "fresh",
+                    noise + (" (chosen)" if chosen else ""),
+                    str(r.n),
+                    _ci_text(r.exact, r.exact_lo, r.exact_hi, 1),
+                    _ci_text(r.mre, r.mre_lo, r.mre_hi, 2),
+                ]
+            )
+        head = [
+            "strategy",
+            "seeds",
+            "inverse noise",
+            "trials",
+            "exact [95 % CI]",
+            "MRE cm [95 % CI]",
+        ]
+        label = str(rows["task_label"].iloc[0])
+        out.append(
+            {
+                "anchor": "sensitivity-" + "".join(ch if ch.isalnum() else "-" for ch in str(task)),
+                "title": f"Sensitivity: {label}",
+                "notes": _notes(results, str(task)),
+                "intro": (
+                    f"Final checkpoint per strategy and inverse-model noise: tuning trials (root "
+                    f"seed {record.get('tuning_seed')}) choose each strategy's noise (the highest "
+                    f"mean exact reaches; marked chosen); the fresh trials (root seed "
+                    f"{record.get('fresh_seed')}) played no part in the choice and are the ones the "
+                    f"findings test. Mean and 95 % t-interval over trials. The Welch tests below are "
+                    f"on the fresh trials at the tuned noise."
+                ),
+                "summary": {"head": head, "rows": body, "n_text": 3},
+                "tests": strategy_tests(tuned, f"{task}@tuned"),
+                "figure": f"sensitivity_{task}",
+            }
+        )
+    return out
