@@ -41,7 +41,7 @@ from selftouch.experiments.results import (
     verify_trial,
 )
 from selftouch.experiments.study import StudyConfig
-from selftouch.validation import Interval, ParameterError, param
+from selftouch.validation import Interval, Options, ParameterError, param
 
 __all__ = [
     "NAME",
@@ -143,14 +143,23 @@ class SensitivityStudy(StudyConfig):
         10, constraint=Interval(int, 1, MAX_TRIALS), doc="Trials per confirmation experiment."
     )
     """Trials per experiment of the confirmation stage (fresh seeds)."""
+    with_do: bool = param(
+        True, constraint=Options((False, True)), doc="Confirm RGB + DO, DGB + DO."
+    )
+    """Whether the confirmation stage runs RGB + DO and DGB + DO on low-res skin."""
 
 
 def tuning_study(
-    *, tasks: Sequence[str] | None = None, n_tuning: int | None = None, **changes: Any
+    *,
+    tasks: Sequence[str] | None = None,
+    n_tuning: int | None = None,
+    with_do: bool = True,
+    **changes: Any,
 ) -> SensitivityStudy:
     """The tuning stage of the study; ``changes`` are as for a confirmation experiment (``n_trials``
     is the confirmation's, ``seed`` the fresh root seed); ``tasks`` (e.g. ``["right-torso-low"]``)
-    keeps only those tasks, ``n_tuning`` sets the tuning trials (default :func:`tuning_trials`)."""
+    keeps only those tasks, ``n_tuning`` sets the tuning trials (default :func:`tuning_trials`),
+    ``with_do=False`` leaves DO out of the confirmation."""
     configs = [ExperimentConfig(**{**entry, **changes}) for entry in tuning_entries()]
     if tasks is not None:
         configs = [c for c in configs if c.task_name in tasks]
@@ -162,6 +171,7 @@ def tuning_study(
         name=NAME,
         experiments=tuple(tuning.values()),
         confirmation_trials=configs[0].n_trials,
+        with_do=with_do,
     )
 
 
@@ -262,7 +272,7 @@ def stage_of(tuning: SensitivityStudy, out: str | Path) -> Stage:
                 c = dataclasses.replace(e, seed=fresh_seed, label=None, n_trials=n)
                 fresh.setdefault(c.name, c)
     for e in tuning.experiments:
-        if e.resolution == "low" and e.strategy == "rgb":
+        if tuning.with_do and e.resolution == "low" and e.strategy == "rgb":
             for strategy in DO_STRATEGIES:
                 c = dataclasses.replace(
                     e,
