@@ -208,6 +208,9 @@ def _relabel(draft: Draft, kind: str, noises: str) -> Draft:
     group = draft.group.split(": ")[0] if rule.id.startswith("do-") else draft.group
     pair = draft.group[len(group) :]
     label = f"{group}; {_KINDS[kind]}{pair}"
+    if " vs " in pair:  # finding 4: only X's noise
+        base = pair.rsplit(" vs ", 1)[1]
+        noises = ", ".join(n for n in noises.split(", ") if n.rsplit(" ", 2)[0].startswith(base))
     where = "chosen on tuning seeds" if kind == "tuned" else "the scripts' values"
     evidence = draft.evidence + (f"; noise ({where}): {noises}" if noises else "")
     return dataclasses.replace(
@@ -329,7 +332,7 @@ def plot_sensitivity(results: Results, task: str) -> Figure | None:
                     rad[f"{col}_lo"],
                     rad[f"{col}_hi"],
                     color=st["color"],
-                    alpha=0.15,
+                    alpha=0.12,
                     linewidth=0,
                 )
             rr = rows[rows["unit"] == "range_ratio"]
