@@ -341,9 +341,15 @@ def prepare_study_dir(
     *,
     force_new: bool = False,
     allow_version_mix: bool = False,
+    replaces: tuple[str, ...] = (),
+    record: dict[str, Any] | None = None,
 ) -> Path:
     """Create ``out`` with ``study.json`` and every experiment's files; refuse a different study,
-    and a study written by another selftouch or MuJoCo version unless ``allow_version_mix``."""
+    and a study written by another selftouch or MuJoCo version unless ``allow_version_mix``.
+
+    ``replaces``: hashes of a staged study's earlier stages, whose ``study.json`` this one may
+    overwrite; ``record``: extra ``study.json`` entries (e.g. the ``sensitivity`` table).
+    """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     study_file = out / STUDY_FILE
@@ -358,7 +364,7 @@ def prepare_study_dir(
             raise
         else:
             old = None
-    if old is not None and old.get("hash") != study.hash:
+    if old is not None and old.get("hash") != study.hash and old.get("hash") not in replaces:
         if not force_new:
             raise ResultsConflictError(
                 f"{out} holds a different study ({old.get('name')!r}, hash "
@@ -392,7 +398,7 @@ def prepare_study_dir(
 
     seeds = {e.name: e.seed for e in study.experiments}
     common = set(seeds.values())
-    record = {
+    entry = {
         "name": study.name,
         "experiments": [e.name for e in study.experiments],
         "seed": next(iter(common)) if len(common) == 1 else None,
@@ -402,10 +408,11 @@ def prepare_study_dir(
         "package_version": now["selftouch"],
         "mujoco_version": now["mujoco"],
         "config": study.to_dict(),
+        **(record or {}),
     }
     if mixed:
-        record["mixed_versions"] = mixed
-    atomic_write(study_file, json_bytes(record))
+        entry["mixed_versions"] = mixed
+    atomic_write(study_file, json_bytes(entry))
     return out
 
 
