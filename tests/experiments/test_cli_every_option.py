@@ -52,6 +52,7 @@ CASES: dict[str, tuple[list[str], dict[str, object]]] = {
     "--cells": (["--cells", "16x16"], {"cells": [16, 16]}),
     "--do-trials": (["--strategy", "dgb-do", "--do-trials", "4"], {"do_trials": 4}),
     "--do-budget": (["--strategy", "rgb-do", "--do-budget", "scripts"], {"do_budget": "scripts"}),
+    "--do-memory": (["--strategy", "dgb-do", "--do-memory", "all"], {"do_memory": "all"}),
     "--do-x0-noise": (["--strategy", "dgb-do", "--do-x0-noise", "true"], {"do_x0_noise": True}),
     "--bootstrap-until": (
         ["--bootstrap-until", "moves", "--bootstrap-moves", "15"],
@@ -218,6 +219,7 @@ def _variant_values() -> dict[str, list[object]]:
         "do_trials": [1, 1000],
         "do_budget": ["exact", "scripts"],
         "do_x0_noise": [True, False],
+        "do_memory": ["best", "all"],
         "bootstrap_until": ["touches", "moves"],
         "bootstrap_touches": [10_000],
         "bootstrap_moves": [100_000],

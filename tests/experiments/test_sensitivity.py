@@ -94,7 +94,7 @@ def test_cli_sensitivity_fast_writes_tuned_findings_and_figures(tmp_path, monkey
     tuned = [f for f in findings if "tuned" in f["setting"] or "tuned" in f["rule"]]
     assert {f["id"] for f in tuned} >= {"dgb-most-taxels-tuned", "dgb-most-taxels-scripts"}
     assert all("no part in the choice" in f["rule"] for f in tuned)
-    assert {f["basis"] for f in tuned} == {"iterations", "movements"}
+    assert {f["basis"] for f in tuned} == {"iterations"}  # = movements here: reported once
     assert (out / "figures" / "sensitivity_right-torso-low.png").is_file()
     assert (out / "figures" / "sensitivity_right-torso-low.pdf").is_file()
     capsys.readouterr()

@@ -22,14 +22,17 @@ def _study(tmp_path: Path, make_handmade, mre: dict[str, list[float]], **kwargs)
 def test_rmb_and_dgb_do_highest_holds_and_fails(tmp_path: Path, make_handmade) -> None:
     others = {"rgb": LOW, "dgb-32x32": [x + 0.05 for x in LOW]}
     f = _study(tmp_path / "a", make_handmade, {"rmb": HIGH, "dgb-do": HIGH, **others})
-    for basis in ("iterations", "movements"):
+    # one movement per iteration here: the movements basis is the same comparison, reported once
+    assert not [x for x in f if x.id.startswith("mre-") and x.basis == "movements"]
+    for basis in ("iterations",):
         high = find(f, "mre-rmb-do-highest", basis)
+        assert " = " in high.compared_at  # "iteration 1000 = 1000 movements"
         assert high.verdict == "holds" and high.p < 0.05
         assert high.statistic == pytest.approx(3.0 - 1.05, abs=0.01)  # lower high - top other
         assert find(f, "mre-others-similar", basis).verdict == "holds"
-    # RMB as precise as the others: the claim fails, on both bases
+    # RMB as precise as the others: the claim fails
     f = _study(tmp_path / "b", make_handmade, {"rmb": LOW, "dgb-do": HIGH, **others})
-    for basis in ("iterations", "movements"):
+    for basis in ("iterations",):
         assert find(f, "mre-rmb-do-highest", basis).verdict == "does not hold"
 
 

@@ -105,7 +105,9 @@ def _by_id(findings, rule_id):
 def test_dgb_most_taxels_tuned_holds_when_dgb_at_its_noise_beats_rgb(tmp_path):
     findings = all_findings(_study(tmp_path / "s", tuned_dgb_skill=0.95))
     tuned = _by_id(findings, "dgb-most-taxels-tuned")
-    assert {f.basis for f in tuned} == {"iterations", "movements"}
+    # one movement per iteration: the equal-movements comparison is the same one, reported once
+    assert [f.basis for f in tuned] == ["iterations"]
+    assert " = " in tuned[0].compared_at
     assert all("tuned" in f.setting for f in tuned)
     assert all(f.verdict == "holds" for f in tuned)
     assert all("0.2 rad" in f.evidence for f in tuned)  # the chosen noise is stated
