@@ -16,12 +16,10 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
+from selftouch.cli_spec import load_table, option_name
+
 __all__ = ["main", "build_parser"]
 
-#: ExperimentConfig fields whose option is not ``--<field-name>``.
-_RENAMED = {"n_trials": "--trials", "n_iterations": "--iterations"}
-#: Further options of a field: an RL strategy's budget is its number of movements.
-_ALIASES = {"n_iterations": ("--budget",)}
 #: Fields a study override may not set (they name the experiments of the study).
 _NOT_FOR_STUDIES = ("label", "body", "hand", "part", "resolution", "strategy", "projection")
 
@@ -30,10 +28,7 @@ def _option_fields() -> dict[str, str]:
     """CLI option -> ExperimentConfig field, for every field of the config."""
     from selftouch.experiments.config import ExperimentConfig
 
-    return {
-        _RENAMED.get(f.name, "--" + f.name.replace("_", "-")): f.name
-        for f in dataclasses.fields(ExperimentConfig)
-    }
+    return {option_name(f.name): f.name for f in dataclasses.fields(ExperimentConfig)}
 
 
 def _parse_cells(text: str) -> tuple[int, ...]:
@@ -56,84 +51,28 @@ def _parse_bool(text: str) -> bool:
     raise argparse.ArgumentTypeError(f"expected true or false; got {text!r}")
 
 
-def _option_kwargs(field: dataclasses.Field) -> dict[str, Any]:
-    """argparse keyword arguments of an ExperimentConfig field, from its constraint and doc."""
-    from selftouch.validation import Interval, Options
-
-    constraint = field.metadata["constraint"]
-    default = field.default
-    shown = "the strategy's" if default is None and field.name != "label" else repr(default)
-    if field.name == "label":
-        shown = "<task>__<strategy>[@variant]"
-    doc = str(field.metadata.get("doc", "")).rstrip(".")
-    doc = doc.split("; None = ")[0]
-    kwargs: dict[str, Any] = {"help": f"{doc} (default: {shown})".replace("%", "%%")}
-    if field.name == "cells":
-        kwargs.update(type=_parse_cells, metavar="MxN")
-    elif isinstance(constraint, Interval):
-        kwargs.update(type=constraint.kind, metavar="N" if constraint.kind is int else "X")
-    elif isinstance(constraint, Options):
-        values = [v for v in constraint.values if v is not None]
-        if values and all(isinstance(v, bool) for v in values):
-            kwargs.update(type=_parse_bool, metavar="true|false")
-        elif field.name == "strategy":
-            kwargs.update(metavar="STRATEGY")
-        else:
-            kwargs.update(choices=values)
-    elif field.name == "strategy":
-        from selftouch.exploration import strategy_names
-        from selftouch.exploration.modular_configs import modular_strategy_names
-        from selftouch.rl.methods import method_names
-
-        names = [*strategy_names(), *modular_strategy_names(), *method_names()]
-        kwargs.update(choices=names, metavar="STRATEGY")
-        kwargs["help"] += "; one of: " + ", ".join(names)
-    else:
-        kwargs.update(metavar="NAME")
-    return kwargs
-
-
-_GROUPS = {
-    "task": (
-        "label",
-        "body",
-        "hand",
-        "part",
-        "resolution",
-        "projection",
-        "metric",
-        "goal_padding",
-        "neck",
-    ),
-    "body": ("mode", "collisions", "motor_noise", "start_jitter"),
-}
-
-
 def _add_experiment_options(parser: argparse.ArgumentParser, *, study: bool) -> None:
     """Options that set ExperimentConfig fields (for ``study`` they override every experiment)."""
-    from selftouch.experiments.config import STRATEGY_OVERRIDES, ExperimentConfig
-
-    fields = {f.name: f for f in dataclasses.fields(ExperimentConfig)}
-    options = {field: option for option, field in _option_fields().items()}
     titles = {
         "task": "task",
         "body": "body (defaults follow the paper's protocol; 'fast' is a labelled stand-in)",
         "strategy": "strategy (each parameter defaults to the strategy preset's value)",
         "budget": "trials and evaluation",
     }
-    named = {**_GROUPS, "strategy": ("strategy", *STRATEGY_OVERRIDES)}
-    placed = {name for names in named.values() for name in names}
-    groups = {**named, "budget": tuple(n for n in fields if n not in placed)}
-    for key, names in groups.items():
-        title = titles[key]
-        if study:
-            title = f"{title}: overrides applied to every experiment of the study"
-        group = parser.add_argument_group(title)
-        for name in names:
-            if study and name in _NOT_FOR_STUDIES:
-                continue
-            flags = [options[name], *_ALIASES.get(name, ())]
-            group.add_argument(*flags, dest=name, **_option_kwargs(fields[name]))
+    types = {"int": int, "float": float, "bool": _parse_bool, "cells": _parse_cells}
+    groups: dict[str, argparse._ArgumentGroup] = {}
+    for option in load_table()["experiment_options"]:
+        if study and option["field"] in _NOT_FOR_STUDIES:
+            continue
+        if option["group"] not in groups:
+            title = titles[option["group"]]
+            if study:
+                title = f"{title}: overrides applied to every experiment of the study"
+            groups[option["group"]] = parser.add_argument_group(title)
+        kwargs = dict(option["kwargs"])
+        if "type" in kwargs:
+            kwargs["type"] = types[kwargs["type"]]
+        groups[option["group"]].add_argument(*option["flags"], dest=option["field"], **kwargs)
 
 
 def _add_execution_options(parser: argparse.ArgumentParser) -> None:
@@ -206,9 +145,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_results_options(run)
     run.set_defaults(func=_cmd_run)
 
-    from selftouch.experiments.presets import study_preset_names
-
-    presets = study_preset_names()
+    presets = load_table()["study_presets"]
     study = subparsers.add_parser(
         "study",
         help="run a study (a grid of experiments); `selftouch study paper` = the paper's study",

@@ -30,15 +30,18 @@ __all__ = ["add_execution_options", "execute", "sigterm_as_interrupt", "Terminat
 
 def add_execution_options(parser: argparse.ArgumentParser) -> None:
     """Options of how and where trials run and where results go."""
-    from selftouch.experiments.parallel import DEFAULT_SCHEDULER_TIMEOUT, DEFAULT_WORKER_TIMEOUT
+    from selftouch.cli_spec import load_table
 
+    table = load_table()
+    scheduler_timeout, worker_timeout = table["scheduler_timeout"], table["worker_timeout"]
     group = parser.add_argument_group("execution")
     group.add_argument(
         "--workers",
-        type=int,
-        default=1,
-        metavar="N",
-        help="local worker processes running trials in parallel (default: 1)",
+        type=_workers,
+        default="auto",
+        metavar="N|auto",
+        help="local worker processes running trials in parallel (default: auto, one per "
+        "available core; trials too short to pay for starting workers run in this process)",
     )
     group.add_argument(
         "--scheduler",
@@ -48,18 +51,17 @@ def add_execution_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument(
         "--scheduler-timeout",
         type=float,
-        default=DEFAULT_SCHEDULER_TIMEOUT,
+        default=scheduler_timeout,
         metavar="S",
-        help=f"seconds to wait for the Dask scheduler to answer (default: "
-        f"{DEFAULT_SCHEDULER_TIMEOUT:g})",
+        help=f"seconds to wait for the Dask scheduler to answer (default: {scheduler_timeout:g})",
     )
     group.add_argument(
         "--worker-timeout",
         type=float,
-        default=DEFAULT_WORKER_TIMEOUT,
+        default=worker_timeout,
         metavar="S",
         help=f"stop when the Dask scheduler has had no worker for S seconds (default: "
-        f"{DEFAULT_WORKER_TIMEOUT:g})",
+        f"{worker_timeout:g})",
     )
     group.add_argument(
         "--out",
@@ -71,6 +73,19 @@ def add_execution_options(parser: argparse.ArgumentParser) -> None:
         "--no-plots", action="store_true", help="do not draw the figures when the runs finish"
     )
     group.add_argument("--quiet", action="store_true", help="no progress bars")
+
+
+def _workers(text: str) -> int | str:
+    """``--workers``: ``auto`` or an integer (its range is checked with the other options)."""
+    if text.strip().lower() == "auto":
+        return "auto"
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"The 'workers' parameter must be 'auto' or an int in the range [1, inf). "
+            f"Got {text!r} instead."
+        ) from None
 
 
 def _out_dir(text: str) -> Path:

@@ -188,8 +188,13 @@ BAD_ARGS = [
     ),
     (
         ["run", "--workers", "0", "--body", "toy"],
-        "argument --workers: The 'workers' parameter must be an int in the range [1, inf). "
-        "Got 0 instead.",
+        "argument --workers: The 'workers' parameter must be 'auto' or an int in the range "
+        "[1, inf). Got 0 instead.",
+    ),
+    (
+        ["run", "--workers", "two", "--body", "toy"],
+        "argument --workers: The 'workers' parameter must be 'auto' or an int in the range "
+        "[1, inf). Got 'two' instead.",
     ),
     (
         ["run", "--scheduler", "localhost:8786", "--body", "toy"],
@@ -273,3 +278,24 @@ def test_study_paper_preset_with_tiny_budgets_on_the_nao(tmp_path, capsys):
     taxels = (out / "right-torso-low__rgb" / "taxels.csv").read_text().splitlines()
     assert taxels[0] == "taxel,u,v,is_test,reachable" and len(taxels) == 26
     assert {line.rsplit(",", 1)[1] for line in taxels[1:]} == {"True", "False"}
+
+
+def test_workers_default_to_auto_one_per_available_core(monkeypatch):
+    import os
+
+    from selftouch.experiments import ExperimentConfig, parallel
+
+    parser = cli.build_parser()
+    assert parser.parse_args(["run"]).workers == "auto"
+    assert parser.parse_args(["study", "paper"]).workers == "auto"
+    assert parser.parse_args(["run", "--workers", "AUTO"]).workers == "auto"
+    assert parser.parse_args(["study", "paper", "--workers", "3"]).workers == 3
+    assert parallel.available_cores() == len(os.sched_getaffinity(0))
+    monkeypatch.setattr(parallel, "available_cores", lambda: 4)
+    trials = [(ExperimentConfig(body="toy", n_iterations=1000), t) for t in range(10)]
+    assert parallel.resolve_workers("auto", trials) == 4
+    assert parallel.resolve_workers("auto", trials[:3]) == 3  # at most one per trial
+    assert parallel.resolve_workers("auto", trials[:1]) == 1
+    short = [(ExperimentConfig(body="toy", n_iterations=100), t) for t in range(10)]
+    assert parallel.resolve_workers("auto", short) == 1  # 1000 iterations: not worth a worker
+    assert parallel.resolve_workers(2, short) == 2

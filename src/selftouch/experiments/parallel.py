@@ -5,6 +5,8 @@ its :class:`~selftouch.experiments.trial.TrialResult` to the caller, which write
 Workers therefore need no shared file system, and the number of workers never changes a result.
 
 - ``workers=1`` and no scheduler: trials run one after the other in this process.
+- ``workers="auto"``: one worker per available core (at most one per trial; in this process when
+  the trials are shorter in total than :data:`AUTO_MIN_ITERATIONS`).
 - ``workers=N``: a ``concurrent.futures.ProcessPoolExecutor`` of N processes (``spawn`` start
   method); iteration progress comes back through a ``multiprocessing`` queue, and a worker exits
   by itself when the main process dies (so ``kill -9`` leaves no orphan computing on). When the
@@ -42,6 +44,9 @@ __all__ = [
     "DaskMissingError",
     "SchedulerError",
     "check_workers",
+    "available_cores",
+    "resolve_workers",
+    "AUTO_MIN_ITERATIONS",
     "check_timeout",
     "DEFAULT_SCHEDULER_TIMEOUT",
     "DEFAULT_WORKER_TIMEOUT",
@@ -55,6 +60,12 @@ DEFAULT_SCHEDULER_TIMEOUT = 10.0
 DEFAULT_WORKER_TIMEOUT = 60.0
 
 
+#: ``workers="auto"`` runs trials of fewer iterations than this (in total) in this process: a new
+#: worker (a fresh interpreter importing MuJoCo, SciPy and cma) costs about 2 s, the time of about
+#: a thousand physical movements.
+AUTO_MIN_ITERATIONS = 2000
+
+
 class DaskMissingError(ImportError):
     """Dask distributed is needed for ``--scheduler`` but is not installed."""
 
@@ -63,14 +74,34 @@ class SchedulerError(ConnectionError):
     """The Dask scheduler cannot be reached, is not a Dask scheduler, or has no workers left."""
 
 
-def check_workers(workers: Any) -> int:
-    """Return ``workers`` if it is an int >= 1, else raise :class:`ParameterError`."""
+def check_workers(workers: Any) -> int | str:
+    """Return ``workers`` if it is ``"auto"`` or an int >= 1, else raise :class:`ParameterError`."""
+    if workers == "auto":
+        return "auto"
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ParameterError(
-            f"The 'workers' parameter must be an int in the range [1, inf). "
+            f"The 'workers' parameter must be 'auto' or an int in the range [1, inf). "
             f"Got {workers!r} instead."
         )
     return workers
+
+
+def resolve_workers(workers: int | str, tasks: Sequence[Task]) -> int:
+    """The local worker count for ``tasks``: ``workers`` itself, or for ``"auto"`` one per available
+    core (at most one per trial), and 1 when the trials are too short to pay for starting workers."""
+    check_workers(workers)
+    if workers != "auto":
+        return int(workers)
+    if sum(config.n_iterations for config, _ in tasks) < AUTO_MIN_ITERATIONS:
+        return 1
+    return max(1, min(available_cores(), len(tasks)))
+
+
+def available_cores() -> int:
+    """How many cores this process may run on (its CPU affinity where the OS has one)."""
+    if hasattr(os, "sched_getaffinity"):
+        return max(1, len(os.sched_getaffinity(0)))
+    return max(1, os.cpu_count() or 1)
 
 
 def check_timeout(name: str, value: Any) -> float:
@@ -87,7 +118,7 @@ def check_timeout(name: str, value: Any) -> float:
 def iter_trials(
     tasks: Sequence[Task],
     *,
-    workers: int = 1,
+    workers: int | str = 1,
     scheduler: str | DaskScheduler | None = None,
     on_progress: Callable[[int], None] | None = None,
     scheduler_timeout: float = DEFAULT_SCHEDULER_TIMEOUT,
@@ -97,8 +128,9 @@ def iter_trials(
 
     ``scheduler`` is a Dask address (connected here, within ``scheduler_timeout`` seconds, and
     closed at the end) or a :class:`DaskScheduler` from :func:`connect` (left open).
+    ``workers="auto"``: see :func:`resolve_workers`.
     """
-    check_workers(workers)
+    workers = resolve_workers(workers, tasks)
     if not tasks:
         return
     if isinstance(scheduler, str):

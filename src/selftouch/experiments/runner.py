@@ -126,15 +126,16 @@ def run_study(
     study: StudyConfig,
     out: str | Path | None = None,
     *,
-    workers: int = 1,
+    workers: int | str = 1,
     scheduler: str | DaskScheduler | None = None,
     progress: bool = True,
     force_new: bool = False,
 ) -> Path:
     """Run every unfinished or damaged trial of ``study`` into ``out``; return the directory.
 
-    A scheduler address is contacted first (``parallel.connect``), so that an unreachable one
-    leaves nothing behind.
+    ``workers``: local processes, or ``"auto"`` for one per available core
+    (``parallel.resolve_workers``). A scheduler address is contacted first (``parallel.connect``),
+    so that an unreachable one leaves nothing behind.
     """
     from selftouch.experiments.parallel import connect, iter_trials
 
@@ -199,7 +200,7 @@ def run_experiment(
     config: ExperimentConfig,
     out: str | Path | None = None,
     *,
-    workers: int = 1,
+    workers: int | str = 1,
     scheduler: str | DaskScheduler | None = None,
     progress: bool = True,
     force_new: bool = False,

@@ -18,28 +18,40 @@ and :mod:`~selftouch.plots.whole_body_findings`.
 
 from __future__ import annotations
 
-from .analysis import bootstrap_ci, holm, mean_ci, welch_test
-from .data import MIN_REACHED_FRACTION, classify_targets, final_metrics, final_tests
-from .draw import FIGURES_DIR, figure_names, plot_results
-from .figures import (
-    STYLE,
-    plot_mre,
-    plot_summary,
-    plot_touches,
-    plot_variant_effect,
-    save_figure,
-    strategy_styles,
-)
-from .findings import all_findings
-from .load import Experiment, Results, ResultsError, load_results
-from .report import write_report
-from .spaces import plot_interest_maps, plot_observation_space, plot_taxel_difficulty
-from .whole_body import WholeBodyResults, load_whole_body
-from .whole_body_figures import (
-    plot_module_choices,
-    plot_module_curves,
-    plot_module_spaces,
-)
+import importlib
+from typing import Any
+
+#: Public name -> the submodule that defines it. Names are imported on first use, so the command
+#: line can build its parser (``plots.cli``, ``plots.replay``) without importing matplotlib.
+_EXPORTS = {
+    **dict.fromkeys(("bootstrap_ci", "holm", "mean_ci", "welch_test"), "analysis"),
+    **dict.fromkeys(
+        ("MIN_REACHED_FRACTION", "classify_targets", "final_metrics", "final_tests"), "data"
+    ),
+    **dict.fromkeys(("FIGURES_DIR", "figure_names", "plot_results"), "draw"),
+    **dict.fromkeys(
+        (
+            "STYLE",
+            "plot_mre",
+            "plot_summary",
+            "plot_touches",
+            "plot_variant_effect",
+            "save_figure",
+            "strategy_styles",
+        ),
+        "figures",
+    ),
+    "all_findings": "findings",
+    **dict.fromkeys(("Experiment", "Results", "ResultsError", "load_results"), "load"),
+    "write_report": "report",
+    **dict.fromkeys(
+        ("plot_interest_maps", "plot_observation_space", "plot_taxel_difficulty"), "spaces"
+    ),
+    **dict.fromkeys(("WholeBodyResults", "load_whole_body"), "whole_body"),
+    **dict.fromkeys(
+        ("plot_module_choices", "plot_module_curves", "plot_module_spaces"), "whole_body_figures"
+    ),
+}
 
 __all__ = [
     "plot_results",
@@ -75,3 +87,15 @@ __all__ = [
     "plot_module_curves",
     "plot_module_spaces",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _EXPORTS:
+        raise AttributeError(f"module 'selftouch.plots' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"selftouch.plots.{_EXPORTS[name]}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(list(globals()) + __all__)

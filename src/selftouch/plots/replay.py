@@ -19,9 +19,10 @@ import argparse
 import sys
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import numpy as np
+if TYPE_CHECKING:  # NumPy is imported where it is used: the parser imports this module
+    import numpy as np
 
 __all__ = ["ReplayPlan", "replay_plan", "ReplayRefused", "add_commands"]
 
@@ -103,6 +104,8 @@ def _experiment_dir(results: Path, experiment: str | None) -> Path:
 
 def _final_outcomes(tests: Any, iteration: int) -> tuple[np.ndarray, ...]:
     """Per target of the final checkpoint: taxel, reached and error of the best try, tries."""
+    import numpy as np
+
     rows = tests[tests["iteration"] == iteration]
     targets, reached, errors, repeats = [], [], [], 0
     for target, group in rows.groupby("target", sort=False):
@@ -119,6 +122,8 @@ def replay_plan(
     results: str | Path, *, experiment: str | None = None, trial: int = 0
 ) -> ReplayPlan:
     """Read what to replay of trial ``trial``; :class:`ReplayRefused` (one line) if it cannot be."""
+    import numpy as np
+
     from selftouch.experiments import results as rf
     from selftouch.exploration import Database
 
@@ -230,6 +235,8 @@ def _saved_text(plan: ReplayPlan, i: int) -> str:
 
 def _movements(plan: ReplayPlan, exploration: int) -> list[Any]:
     """The exploration touches (sped up), then one learned reach per test taxel."""
+    import numpy as np
+
     from selftouch.simulation.replay import ReplayMovement
 
     moves = []
@@ -277,6 +284,8 @@ def _caption(plan: ReplayPlan, seed: int) -> str:
 
 
 def _colours(plan: ReplayPlan, n_taxels: int) -> np.ndarray:
+    import numpy as np
+
     rgba = np.tile(_OTHER_RGBA, (n_taxels, 1))
     for target, status in zip(plan.targets, plan.saved, strict=True):
         rgba[target] = _STATUS_RGBA[str(status)]
@@ -284,6 +293,8 @@ def _colours(plan: ReplayPlan, n_taxels: int) -> np.ndarray:
 
 
 def _cmd_replay(args: argparse.Namespace) -> int:
+    import numpy as np
+
     from selftouch.experiments.results import read_experiment
     from selftouch.simulation.replay import VideoConfig, replay_video
     from selftouch.simulation.task import TASK_VERSION

@@ -14,17 +14,22 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
-from selftouch.robot.nao import DEFAULT_MOTOR_NOISE, NAO, PROJECTIONS
+from selftouch.cli_spec import load_table
 
 if TYPE_CHECKING:
+    import numpy as np
+
     from selftouch.simulation.body import ReachOutcome
     from selftouch.simulation.task import SelfTouchTask
 
 __all__ = ["add_commands", "parse_posture"]
 
-_PARTS = NAO.part_names
+# The parser reads the Nao's parts, projections and noise from the CLI table (``cli_spec``), so
+# that ``--help`` imports neither NumPy nor the body; the handlers import what they use.
+_TABLE = load_table()
+_PARTS = tuple(_TABLE["nao_parts"])
+_PROJECTIONS: dict[str, list[str]] = _TABLE["projections"]
+_DEFAULT_MOTOR_NOISE: float = _TABLE["default_motor_noise"]
 
 
 # A posture like "-0.5,0,0,0,0" is a value, not an option: argparse's own test for negative
@@ -112,9 +117,9 @@ def _add_task_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--motor-noise",
         type=_non_negative,
-        default=DEFAULT_MOTOR_NOISE,
+        default=_DEFAULT_MOTOR_NOISE,
         metavar="RAD",
-        help=f"std of the execution noise per joint (rad, default {DEFAULT_MOTOR_NOISE}; "
+        help=f"std of the execution noise per joint (rad, default {_DEFAULT_MOTOR_NOISE}; "
         "0: a deterministic body)",
     )
     parser.add_argument(
@@ -149,7 +154,7 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
         "--projection",
         default=None,
         help="projection for u, v (default: the original's for the part and resolution); "
-        + "; ".join(f"{p}: {', '.join(v)}" for p, v in PROJECTIONS.items()),
+        + "; ".join(f"{p}: {', '.join(v)}" for p, v in _PROJECTIONS.items()),
     )
     skin.add_argument("--format", choices=("csv", "json"), default="csv")
     skin.set_defaults(func=_cmd_skin)
@@ -204,6 +209,8 @@ def _error(command: str, message: str) -> int:
 
 def parse_posture(text: str, home: np.ndarray, names: tuple[str, ...]) -> np.ndarray:
     """A posture from ``home``, ``zero`` or comma-separated angles; ``ValueError`` names the problem."""
+    import numpy as np
+
     if text == "home":
         return home.copy()
     if text == "zero":
@@ -225,6 +232,8 @@ def parse_posture(text: str, home: np.ndarray, names: tuple[str, ...]) -> np.nda
 
 
 def _task(args: argparse.Namespace):  # noqa: ANN202 - SelfTouchTask, imported lazily
+    import numpy as np
+
     from selftouch.simulation.task import Hand, make_nao_task
 
     hand: Hand = args.hand or ("left" if args.part == "r_wrist" else "right")
@@ -241,6 +250,7 @@ def _task(args: argparse.Namespace):  # noqa: ANN202 - SelfTouchTask, imported l
 
 
 def _cmd_skin(args: argparse.Namespace) -> int:
+    from selftouch.robot.nao import NAO
     from selftouch.simulation.task import observation_space
     from selftouch.skin.layout import build_skin_part
 
