@@ -1,7 +1,9 @@
 """Every code block of README.md and docs/*.md is checked: Python runs, commands parse, configs load.
 
 - ```python blocks are run as scripts, each in a fresh interpreter in an empty directory (so a block
-  that starts worker processes needs its ``if __name__ == "__main__":`` guard, as a user's script does).
+  that starts worker processes needs its ``if __name__ == "__main__":`` guard, as a user's script does);
+  a block that says ``selftouch[rl]`` or imports ``stable_baselines3`` is marked ``rl``, one that
+  runs a study or an experiment ``slow`` (both run by ``pytest -m "slow or rl"``).
 - ```bash blocks: every ``selftouch ...`` command is parsed by the real command-line parser (options,
   choices and values checked) - running them all would take a study's time; the commands the test
   suite runs for real are in tests/experiments/test_cli.py.
@@ -39,9 +41,23 @@ def test_the_docs_have_code_blocks():
     assert len(_blocks("python")) >= 3 and len(_blocks("bash")) >= 3
 
 
-@pytest.mark.parametrize(
-    ("where", "code"), _blocks("python"), ids=[w for w, _ in _blocks("python")]
-)
+def _marks(code: str) -> list[pytest.MarkDecorator]:
+    """``rl`` for a block that needs the rl extra (it says ``selftouch[rl]`` or imports
+    Stable-Baselines3), ``slow`` for one that runs a study or an experiment."""
+    marks = []
+    if "selftouch[rl]" in code or "stable_baselines3" in code:
+        marks.append(pytest.mark.rl)
+    if "run_study(" in code or "run_experiment(" in code:
+        marks.append(pytest.mark.slow)
+    return marks
+
+
+def _python_params() -> list:
+    """The python blocks, marked as :func:`_marks` says."""
+    return [pytest.param(w, code, id=w, marks=_marks(code)) for w, code in _blocks("python")]
+
+
+@pytest.mark.parametrize(("where", "code"), _python_params())
 def test_python_blocks_run(where, code, tmp_path):
     script = tmp_path / "snippet.py"
     script.write_text(code, encoding="utf-8")

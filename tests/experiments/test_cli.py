@@ -250,6 +250,7 @@ def test_no_command_prints_help(capsys):
     assert "run" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_study_paper_preset_with_tiny_budgets_on_the_nao(tmp_path, capsys):
     out = tmp_path / "paper"
     code, stdout, _ = run(

@@ -421,6 +421,7 @@ def small_tmpfs(tmp_path: Path) -> Iterator[Callable[[str], None]]:
         subprocess.run(["umount", "-l", str(disk)], check=False)
 
 
+@pytest.mark.slow
 def test_a_full_disk_is_one_line_and_the_run_resumes(small_tmpfs, tmp_path, capsys):
     out = tmp_path / "disk" / "res"  # two trials of ~290 KB each: the second does not fit
     argv = ["run", "--body", "toy", "--strategy", "rgb", "--trials", "2", "--iterations", "6000"]
@@ -512,6 +513,7 @@ def _wait_for(condition: Callable[[], bool], seconds: float) -> bool:
     return False
 
 
+@pytest.mark.slow
 def test_sigterm_stops_a_run_like_ctrl_c_and_it_resumes(tmp_path):
     psutil = pytest.importorskip("psutil")
     out = tmp_path / "res"

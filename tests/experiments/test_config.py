@@ -130,7 +130,8 @@ BAD = [
     (
         {"label": "my run"},
         "The 'label' parameter of ExperimentConfig must be a name of letters, digits, '_', '.', "
-        "'-' (at most 120 characters) or None. Got 'my run' instead.",
+        "'-', '@' that starts with a letter or digit (at most 200 characters) or None. "
+        "Got 'my run' instead.",
     ),
     (
         {"part": "r_wrist"},

@@ -106,6 +106,7 @@ def test_workers_lost_during_a_run_stop_it_after_the_worker_timeout():
     assert 1 <= len(got) < 3
 
 
+@pytest.mark.slow
 def test_stopping_a_pool_run_terminates_its_workers_at_once():
     config = tiny(n_trials=2, n_iterations=10**6, eval_every=10**6, grid_size=2)  # ~a minute
 

@@ -172,6 +172,7 @@ def test_an_edited_strategy_parameter_is_refused(finished, tmp_path):
             run_experiment(edited, out, progress=False)
 
 
+@pytest.mark.slow
 def test_a_second_run_on_the_same_directory_exits_at_once(tmp_path):
     out = tmp_path / "res"
     out.mkdir()

@@ -98,6 +98,7 @@ def test_results_follow_the_format(tmp_path):
             assert interest["maps"].shape[0] == len(interest["iterations"]) == 3
 
 
+@pytest.mark.slow
 def test_one_and_two_workers_give_identical_files(tmp_path):
     study = tiny_study(n_trials=2)
     one = run_study(study, tmp_path / "one", workers=1, progress=False)
@@ -155,6 +156,7 @@ def test_write_trial_replaces_an_old_directory(tmp_path):
     assert not (d / "junk.txt").exists() and verify_trial(d).complete
 
 
+@pytest.mark.slow
 def test_kill_9_then_resume_equals_an_uninterrupted_run(tmp_path):
     study = StudyConfig(
         name="kill",
@@ -230,6 +232,7 @@ def test_evaluation_never_feeds_the_learner():
     assert agent.run(20) == twin.run(20)
 
 
+@pytest.mark.slow
 def test_nao_body_small_study(tmp_path):
     from selftouch.experiments import ExperimentConfig
 

@@ -126,6 +126,7 @@ def test_evaluating_never_changes_the_learning(result):
     )
 
 
+@pytest.mark.slow
 def test_one_or_two_workers_give_identical_trials():
     serial = [run_whole_body_trial(CONFIG, i) for i in range(2)]
     context = multiprocessing.get_context("spawn")

@@ -125,6 +125,7 @@ def coverage(name: str) -> list[int]:
     return [len(np.unique(run(name, s).database.taxel)) for s in SEEDS]
 
 
+@pytest.mark.slow
 def test_goal_babbling_covers_more_skin_than_motor_babbling():
     """Distinct taxels touched in 500 iterations, 5 seeds (the paper: RMB << RGB < DGB)."""
     rmb = coverage("rmb-home")  # the scripts' babbling around home, the harder baseline

@@ -345,6 +345,7 @@ def test_agent_refuses_wrong_arguments():
         ModularAgent(object(), amb(), rng=np.random.default_rng(0))  # type: ignore[arg-type]
 
 
+@pytest.mark.slow
 def test_modular_agent_and_toy_body_do_not_import_mujoco():
     code = (
         "import sys, numpy as np\n"

@@ -3,7 +3,10 @@
 import subprocess
 import sys
 
+import pytest
 
+
+@pytest.mark.slow
 def test_exploration_and_toy_body_do_not_import_mujoco():
     code = (
         "import sys, numpy as np\n"

@@ -24,10 +24,19 @@ MODES = [
 
 @pytest.mark.filterwarnings("ignore:.*symmetric and normalized")  # absolute joint targets in rad
 @pytest.mark.parametrize("options", MODES, ids=lambda o: ",".join(f"{k}={v}" for k, v in o.items()))
-def test_passes_gymnasium_and_sb3_checkers(options):
+def test_passes_the_gymnasium_checker(options):
     env = SelfTouchEnv(**options)
     check_env(env, skip_render_check="render_mode" not in options)
-    sb3_checker = pytest.importorskip("stable_baselines3.common.env_checker")
+
+
+@pytest.mark.rl
+@pytest.mark.filterwarnings("ignore:.*symmetric and normalized")
+@pytest.mark.parametrize("options", MODES, ids=lambda o: ",".join(f"{k}={v}" for k, v in o.items()))
+def test_passes_the_sb3_checker(options):
+    sb3_checker = pytest.importorskip(
+        "stable_baselines3.common.env_checker",
+        reason="needs the rl extra: pip install 'selftouch[rl]'",
+    )
     sb3_checker.check_env(SelfTouchEnv(**options), warn=True)
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
+import pytest
 from synthetic_results import write_experiment, write_study_json
 
 from selftouch.plots import all_findings, load_results
@@ -32,6 +33,7 @@ def _wide(findings):
     return [f for f in findings if f.id == "do-gain-vs-wide-dgb"]
 
 
+@pytest.mark.slow
 def test_do_gain_against_a_dgb_that_explores_as_widely(tmp_path):
     level = _wide(all_findings(_do_noise_study(tmp_path / "level", wide_skill=0.82)))
     assert len(level) == 1 and level[0].basis == "movements"

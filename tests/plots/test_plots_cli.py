@@ -21,6 +21,7 @@ def small_study(study_dir: Path, tmp_path: Path) -> Path:
     return copy
 
 
+@pytest.mark.slow
 def test_plot_png_only(small_study: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["plot", str(small_study), "--format", "png"]) == 0
     out, err = capsys.readouterr()
@@ -40,6 +41,7 @@ def test_plot_png_only(small_study: Path, capsys: pytest.CaptureFixture[str]) ->
     )
 
 
+@pytest.mark.slow
 def test_report_html_to_file(small_study: Path, tmp_path: Path, capsys) -> None:
     out = tmp_path / "r" / "report.html"
     assert main(["report", str(small_study), "--format", "html", "--out", str(out)]) == 0

@@ -7,6 +7,7 @@ import re
 from pathlib import Path
 
 import matplotlib.image
+import pytest
 
 from selftouch.cli import main
 from selftouch.experiments import results as results_format
@@ -28,6 +29,7 @@ STUDY = {
 }
 
 
+@pytest.mark.slow
 def test_study_load_plot_report(tmp_path: Path, capsys) -> None:
     spec = tmp_path / "toy.json"
     spec.write_text(json.dumps(STUDY))

@@ -57,6 +57,7 @@ def _texts(fig: Figure) -> str:
     return " ".join(t.get_text() for t in fig.findobj(lambda a: hasattr(a, "get_text")))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("name", "draw"),
     [
@@ -90,6 +91,7 @@ def test_mre_curve_is_the_mean_over_trials(results) -> None:
     np.testing.assert_allclose(line.get_ydata(), want.to_numpy())
 
 
+@pytest.mark.slow
 def test_observation_space_figures(results, tmp_path: Path) -> None:
     for setting in results.settings:
         fig = plot_observation_space(results, setting)
@@ -136,6 +138,7 @@ def test_stand_in_labels(tmp_path: Path, make_study) -> None:
     assert FAST_MODE_NOTE in _texts(plot_mre(r)).replace("\n", " ")
 
 
+@pytest.mark.slow
 def test_taxel_difficulty(results, tmp_path: Path) -> None:
     fig = plot_taxel_difficulty(results, "right-torso-low")
     assert fig is not None and sum(ax.get_visible() for ax in fig.axes) == 2  # RMB left out
@@ -146,6 +149,7 @@ def test_taxel_difficulty(results, tmp_path: Path) -> None:
     _check_written(save_figure(fig, tmp_path / "taxels"))
 
 
+@pytest.mark.slow
 def test_variant_effect(results, tmp_path: Path, make_study) -> None:
     assert plot_variant_effect(results) is None  # no motor-noise levels in this study
     levels = ({"motor_noise": 0.0}, {"motor_noise": 0.005}, {"motor_noise": 0.02})
@@ -172,6 +176,7 @@ def test_variant_effect(results, tmp_path: Path, make_study) -> None:
     _check_written(save_figure(fig, tmp_path / "motor"))
 
 
+@pytest.mark.slow
 def test_interest_maps(results, tmp_path: Path) -> None:
     fig = plot_interest_maps(results, "right-torso-low")
     assert fig is not None
@@ -266,6 +271,7 @@ def test_mean_ci() -> None:
     assert boot.low < 2.5 < boot.high and boot.method == "bootstrap"
 
 
+@pytest.mark.slow
 def test_plot_results_draws_every_figure(study_dir: Path) -> None:
     paths = plot_results(study_dir, formats=("png",))  # both formats: _check_written above
     stems = sorted({p.stem for p in paths})

@@ -85,6 +85,7 @@ def test_rmb_and_goal_babbling_touches(tmp_path: Path, make_handmade) -> None:
     assert find(g, "goal-more-touches").verdict == "does not hold"
 
 
+@pytest.mark.slow
 def test_dgb_most_taxels_and_mre_on_high_res(tmp_path: Path, make_handmade) -> None:
     high = {"resolution": "high"}
     study = make_handmade(
@@ -115,6 +116,7 @@ def test_dgb_most_taxels_and_mre_on_high_res(tmp_path: Path, make_handmade) -> N
     assert "high-res" in mre.setting
 
 
+@pytest.mark.slow
 def test_do_gain_per_iteration_vanishes_at_equal_movements(tmp_path: Path, make_handmade) -> None:
     # RGB + DO reaches many more taxels at iteration 1000, but makes 10 movements per iteration:
     # at RGB's 1000 movements it has made only 100 iterations.
@@ -165,6 +167,7 @@ def test_do_without_common_movement_count_is_not_comparable(tmp_path: Path, make
     assert "first checkpoint is at 1100 movements, after RGB's last at 1000" in row.evidence
 
 
+@pytest.mark.slow
 def test_head_better_than_torso(tmp_path: Path, make_handmade) -> None:
     study = make_handmade(
         tmp_path / "a",
@@ -187,6 +190,7 @@ def _rates_by_side(sign: float) -> list[float]:
     return list(np.clip(0.5 + sign * 0.4 * (u / u.max() - 0.5), 0, 1))
 
 
+@pytest.mark.slow
 def test_sides_hardest_leaves_out_unreachable_taxels(tmp_path: Path, make_handmade) -> None:
     final = {"cumulative_touches": MANY}
     study = make_handmade(tmp_path / "a", {"t__rgb": exp("rgb", rates=_rates_by_side(-1), **final)})
@@ -332,6 +336,7 @@ def test_noise_study_compares_dgb_with_rgb_at_equal_noise(tmp_path: Path, make_h
     assert not [x for x in f if x.source == "paper"]  # not the paper's strategies: no paper rows
 
 
+@pytest.mark.slow
 def test_motor_noise_and_collision_studies(tmp_path: Path, make_handmade) -> None:
     falling = [
         {"exact_rate": [r + d for d in (0.0, 0.01, -0.01, 0.02, -0.02)]}

@@ -145,6 +145,7 @@ def test_study_json_lists_experiments(study_dir: Path) -> None:
     assert sorted(names) == sorted(data["experiments"])
 
 
+@pytest.mark.slow
 def test_unreadable_taxels_leave_out_only_the_taxel_layers(study_dir: Path, tmp_path: Path) -> None:
     copy = tmp_path / "study"
     shutil.copytree(study_dir / "right-torso-low__dgb-32x32", copy / "right-torso-low__dgb-32x32")

@@ -105,6 +105,7 @@ def test_strategy_tests_against_the_best(small_study: Path) -> None:
     assert len(t[t["metric"] == "reached_exact"]) == 2
 
 
+@pytest.mark.slow
 def test_markdown_report(small_study: Path, reports: dict[str, Path]) -> None:
     path = reports["md"]
     assert path == small_study / "report.md"
@@ -132,6 +133,7 @@ def test_markdown_report(small_study: Path, reports: dict[str, Path]) -> None:
     assert "95 %% CI" not in text
 
 
+@pytest.mark.slow
 def test_html_report_is_self_contained(small_study: Path, reports: dict[str, Path]) -> None:
     text = reports["html"].read_text()
     assert text.startswith("<!DOCTYPE html>") and "<style>" in text
@@ -153,6 +155,7 @@ def test_html_report_is_self_contained(small_study: Path, reports: dict[str, Pat
         write_report(small_study, "pdf")
 
 
+@pytest.mark.slow
 def test_json_report(small_study: Path, reports: dict[str, Path]) -> None:
     records = json.loads(reports["json"].read_text())
     assert isinstance(records, list) and records
@@ -188,6 +191,7 @@ def _chromium(*args: str, timeout: float = 120) -> subprocess.CompletedProcess:
         )
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(
     CHROMIUM is None,
     reason="no Chromium browser installed (apt-get install chromium); .ci/run installs it",

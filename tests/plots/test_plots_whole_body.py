@@ -104,6 +104,7 @@ def _assert_one_holm_family(records: list[dict]) -> None:
     assert np.allclose([r["p"] for r in testable], holm(raw))
 
 
+@pytest.mark.slow
 def test_whole_body_only_results_plot_and_report(whole_body_dir: Path) -> None:
     r = load_results(whole_body_dir)
     assert r.experiments == [] and r.metrics.empty and r.tests.empty and r.taxels.empty
@@ -143,6 +144,7 @@ def test_whole_body_only_results_plot_and_report(whole_body_dir: Path) -> None:
     _assert_one_holm_family(records)
 
 
+@pytest.mark.slow
 def test_mixed_study_keeps_the_whole_body_apart(mixed_dir: Path) -> None:
     r = load_results(mixed_dir)
     assert [e.strategy for e in r.experiments] == ["rmb", "dgb-15x15"]
@@ -180,6 +182,7 @@ def test_mixed_study_keeps_the_whole_body_apart(mixed_dir: Path) -> None:
     assert {"paper", "whole-body"} <= testable
 
 
+@pytest.mark.slow
 def test_damaged_whole_body_trials_are_skipped_and_counted(whole_body_dir, tmp_path, capsys):
     root = tmp_path / "damaged"
     shutil.copytree(whole_body_dir, root, ignore=shutil.ignore_patterns("figures", "report.*"))
@@ -227,6 +230,7 @@ def test_damaged_whole_body_trials_are_skipped_and_counted(whole_body_dir, tmp_p
     assert {rec["n"] for rec in records} == {MIN_TRIALS - 1}
 
 
+@pytest.mark.slow
 def test_load_whole_body_errors(whole_body_dir, mixed_dir, tmp_path):
     with pytest.raises(
         ValueError,
@@ -250,6 +254,7 @@ def test_load_whole_body_errors(whole_body_dir, mixed_dir, tmp_path):
         plot_module_curves(wb, measure="speed")
 
 
+@pytest.mark.slow
 def test_the_loaded_tables_are_the_saved_files(whole_body_dir):
     wb = load_whole_body(whole_body_dir)
     assert wb.modules == TOY_MODULES and wb.strategies == STRATEGIES
@@ -277,6 +282,7 @@ def test_the_loaded_tables_are_the_saved_files(whole_body_dir):
     assert set(per_part["part"]) == {"outer", "inner"}
 
 
+@pytest.mark.slow
 def test_choice_areas_are_the_saved_shares(whole_body_dir):
     wb = load_whole_body(whole_body_dir)
     fig = plot_module_choices(wb, bins=4)
@@ -288,6 +294,7 @@ def test_choice_areas_are_the_saved_shares(whole_body_dir):
     assert np.allclose(shares[wb.modules].sum(axis=1), 1.0)
 
 
+@pytest.mark.slow
 def test_first_module_window_starts_when_an_interest_appears(whole_body_dir):
     wb = load_whole_body(whole_body_dir)
     ch = wb.choices.copy()
@@ -305,6 +312,7 @@ def test_first_module_window_starts_when_an_interest_appears(whole_body_dir):
     assert 0 not in set(first.loc[first["strategy"] == "amb-dgb", "trial"])
 
 
+@pytest.mark.slow
 def test_amb_finding_follows_its_rule(whole_body_dir):
     wb = load_whole_body(whole_body_dir)
     m = wb.metrics.copy()

@@ -34,6 +34,7 @@ def study(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow
 def test_replay_writes_a_gif_of_every_learned_reach(study, tmp_path, capsys):
     gif = tmp_path / "trial.gif"
     argv = ["replay", study, "--experiment", EXPERIMENT, "--trial", "0", "--out", gif]
@@ -55,6 +56,7 @@ def test_replay_writes_a_gif_of_every_learned_reach(study, tmp_path, capsys):
     assert np.sum((b > 200) & (g > 170) & (r < 80)) > 20  # the cyan ring around the target
 
 
+@pytest.mark.slow
 def test_the_replayed_commands_are_the_learners_exploit_rule(study):
     plan = replay_plan(study)  # the only experiment of the study
     trial = rf.trial_dir(study / EXPERIMENT, 0)
@@ -71,6 +73,7 @@ def test_the_replayed_commands_are_the_learners_exploit_rule(study):
     assert np.sum(plan.saved == "unreached") == int(final["unreached"])
 
 
+@pytest.mark.slow
 def test_a_damaged_trial_is_refused_in_one_line(study, tmp_path, capsys):
     copy = tmp_path / "copy"
     shutil.copytree(study, copy)
@@ -85,6 +88,7 @@ def test_a_damaged_trial_is_refused_in_one_line(study, tmp_path, capsys):
     assert "damaged (dataset.npz does not match its sha256 in meta.json)" in err
 
 
+@pytest.mark.slow
 def test_bad_requests_are_refused_with_the_reason(study, tmp_path, capsys):
     code, _, err = run(capsys, "replay", study, "--out", tmp_path / "x.png")
     assert code == 2 and "--out must be a .gif or .mp4 file" in err

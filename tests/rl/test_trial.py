@@ -8,8 +8,11 @@ import sys
 import numpy as np
 import pytest
 
-pytest.importorskip("gymnasium")
-sb3 = pytest.importorskip("stable_baselines3")  # part of the test extra: always installed in CI
+pytestmark = pytest.mark.rl  # run by `pytest -m rl` (.ci/run does) with the rl extra installed
+pytest.importorskip("gymnasium", reason="needs the rl extra: pip install 'selftouch[rl]'")
+sb3 = pytest.importorskip(
+    "stable_baselines3", reason="needs the rl extra: pip install 'selftouch[rl]'"
+)
 
 from selftouch.experiments import (  # noqa: E402
     METRICS_COLUMNS,

@@ -151,6 +151,7 @@ def test_show_refuses_a_directory_or_a_non_png_out(capsys, tmp_path):
     assert code == 2 and "--out must be a .png file" in err
 
 
+@pytest.mark.slow
 def test_show_renders_the_touched_taxel_visibly(capsys, tmp_path):
     out_file = tmp_path / "torso.png"
     code, out, err = run(
