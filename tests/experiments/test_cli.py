@@ -293,10 +293,12 @@ def test_workers_default_to_auto_one_per_available_core(monkeypatch):
     assert parser.parse_args(["study", "paper", "--workers", "3"]).workers == 3
     assert parallel.available_cores() == len(os.sched_getaffinity(0))
     monkeypatch.setattr(parallel, "available_cores", lambda: 4)
-    trials = [(ExperimentConfig(body="toy", n_iterations=1000), t) for t in range(10)]
+    trials = [(ExperimentConfig(n_iterations=1000), t) for t in range(10)]
     assert parallel.resolve_workers("auto", trials) == 4
     assert parallel.resolve_workers("auto", trials[:3]) == 3  # at most one per trial
     assert parallel.resolve_workers("auto", trials[:1]) == 1
-    short = [(ExperimentConfig(body="toy", n_iterations=100), t) for t in range(10)]
+    short = [(ExperimentConfig(n_iterations=100), t) for t in range(10)]
     assert parallel.resolve_workers("auto", short) == 1  # 1000 iterations: not worth a worker
+    toy = [(ExperimentConfig(body="toy", n_iterations=6000), t) for t in range(2)]
+    assert parallel.resolve_workers("auto", toy) == 1  # 12000 toy iterations: as cheap
     assert parallel.resolve_workers(2, short) == 2

@@ -6,7 +6,8 @@ Workers therefore need no shared file system, and the number of workers never ch
 
 - ``workers=1`` and no scheduler: trials run one after the other in this process.
 - ``workers="auto"``: one worker per available core (at most one per trial; in this process when
-  the trials are shorter in total than :data:`AUTO_MIN_ITERATIONS`).
+  the trials are shorter in total than :data:`AUTO_MIN_ITERATIONS`, toy-body iterations counting
+  :data:`TOY_WEIGHT`).
 - ``workers=N``: a ``concurrent.futures.ProcessPoolExecutor`` of N processes (``spawn`` start
   method); iteration progress comes back through a ``multiprocessing`` queue, and a worker exits
   by itself when the main process dies (so ``kill -9`` leaves no orphan computing on). When the
@@ -64,6 +65,9 @@ DEFAULT_WORKER_TIMEOUT = 60.0
 #: worker (a fresh interpreter importing MuJoCo, SciPy and cma) costs about 2 s, the time of about
 #: a thousand physical movements.
 AUTO_MIN_ITERATIONS = 2000
+#: What an iteration of the toy body counts towards :data:`AUTO_MIN_ITERATIONS` (it is that much
+#: cheaper than a Nao movement).
+TOY_WEIGHT = 0.05
 
 
 class DaskMissingError(ImportError):
@@ -92,7 +96,10 @@ def resolve_workers(workers: int | str, tasks: Sequence[Task]) -> int:
     check_workers(workers)
     if workers != "auto":
         return int(workers)
-    if sum(config.n_iterations for config, _ in tasks) < AUTO_MIN_ITERATIONS:
+    work = sum(
+        config.n_iterations * (TOY_WEIGHT if config.body == "toy" else 1) for config, _ in tasks
+    )
+    if work < AUTO_MIN_ITERATIONS:
         return 1
     return max(1, min(available_cores(), len(tasks)))
 
