@@ -94,6 +94,7 @@ def test_a_scheduler_without_workers_stops_after_the_worker_timeout():
         assert time.monotonic() - start < 5.0
 
 
+@pytest.mark.slow
 def test_workers_lost_during_a_run_stop_it_after_the_worker_timeout():
     config = tiny(n_trials=3, n_iterations=4000, eval_every=2000, grid_size=2)
     got = []

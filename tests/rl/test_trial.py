@@ -9,10 +9,7 @@ import numpy as np
 import pytest
 
 pytestmark = pytest.mark.rl  # run by `pytest -m rl` (.ci/run does) with the rl extra installed
-pytest.importorskip("gymnasium", reason="needs the rl extra: pip install 'selftouch[rl]'")
-sb3 = pytest.importorskip(
-    "stable_baselines3", reason="needs the rl extra: pip install 'selftouch[rl]'"
-)
+pytest.importorskip("gymnasium")  # part of the test extra
 
 from selftouch.experiments import (  # noqa: E402
     METRICS_COLUMNS,
@@ -31,6 +28,15 @@ from selftouch.rl import RLMissingError, get_method, method_names  # noqa: E402
 from selftouch.validation import ParameterError  # noqa: E402
 
 
+@pytest.fixture(autouse=True)
+def sb3():
+    """Stable-Baselines3: without the rl extra every test here is skipped, saying so (collected
+    all the same, so that the default run deselects them by their marker)."""
+    return pytest.importorskip(
+        "stable_baselines3", reason="needs the rl extra: pip install 'selftouch[rl]'"
+    )
+
+
 @pytest.fixture
 def one_thread():
     """Torch on one thread (as RL trials do): two threads on a loaded 2-core machine crawl."""
@@ -42,7 +48,7 @@ def one_thread():
     torch.set_num_threads(threads)
 
 
-def test_her_sac_trains_500_steps_and_relabels_with_the_env_reward(one_thread):
+def test_her_sac_trains_500_steps_and_relabels_with_the_env_reward(sb3, one_thread):
     env = SelfTouchEnv(action="delta", observe_tip=True)
     model = sb3.SAC(
         "MultiInputPolicy",
