@@ -2,7 +2,9 @@
 
 Other subpackages add their subcommands through a hook ``add_commands(subparsers)`` in
 ``selftouch.plots.cli`` and ``selftouch.simulation.cli``; each subcommand sets ``func`` (a callable
-``(args) -> int``) with ``parser.set_defaults(func=...)``.
+``(args) -> int``) with ``parser.set_defaults(func=...)``. Building the parser imports nothing heavy:
+what it needs from the config, the registries and the body comes from ``cli_table.json``
+(:mod:`selftouch.cli_spec`); the command functions import what they use.
 """
 
 from __future__ import annotations
