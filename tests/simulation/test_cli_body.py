@@ -158,6 +158,7 @@ def test_show_too_small_for_its_caption_says_so(capsys, tmp_path):
     assert not (tmp_path / "tiny.png").exists()
 
 
+@pytest.mark.slow
 def test_show_renders_the_touched_taxel_visibly(capsys, tmp_path):
     out_file = tmp_path / "torso.png"
     code, out, err = run(

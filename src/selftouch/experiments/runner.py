@@ -126,7 +126,7 @@ def run_study(
     study: StudyConfig,
     out: str | Path | None = None,
     *,
-    workers: int = 1,
+    workers: int | str = 1,
     scheduler: str | DaskScheduler | None = None,
     progress: bool = True,
     force_new: bool = False,
@@ -134,11 +134,12 @@ def run_study(
 ) -> Path:
     """Run every unfinished or damaged trial of ``study`` into ``out``; return the directory.
 
-    A scheduler address is contacted first (``parallel.connect``), so that an unreachable one
-    leaves nothing behind. A directory written by another selftouch or MuJoCo version is refused
-    (:class:`ResultsConflictError`) unless ``allow_version_mix``. A staged study
-    (:class:`~selftouch.experiments.sensitivity.SensitivityStudy`) runs its tuning stage, then the
-    confirmation stage derived from it.
+    ``workers``: local processes, or ``"auto"`` for one per available core
+    (``parallel.resolve_workers``). A scheduler address is contacted first (``parallel.connect``),
+    so that an unreachable one leaves nothing behind. A directory written by another selftouch or
+    MuJoCo version is refused (:class:`ResultsConflictError`) unless ``allow_version_mix``. A
+    staged study (:class:`~selftouch.experiments.sensitivity.SensitivityStudy`) runs its tuning
+    stage, then the confirmation stage derived from it.
     """
     from selftouch.experiments.parallel import connect
 
@@ -180,7 +181,7 @@ def run_study(
 def _run_trials(
     study: StudyConfig,
     out: Path,
-    workers: int,
+    workers: int | str,
     scheduler: DaskScheduler | None,
     progress: bool,
 ) -> None:
@@ -236,7 +237,7 @@ def run_experiment(
     config: ExperimentConfig,
     out: str | Path | None = None,
     *,
-    workers: int = 1,
+    workers: int | str = 1,
     scheduler: str | DaskScheduler | None = None,
     progress: bool = True,
     force_new: bool = False,
