@@ -31,7 +31,8 @@ def _error(capsys, argv) -> str:
 def test_int_options_take_decimal_digits_only(capsys, tmp_path, option, value):
     argv = ["run", *TINY, option, value, "--out", str(tmp_path / "r")]
     line = _error(capsys, argv)
-    assert f"argument {option}" in line and "expected an integer" in line
+    expected = "must be 'auto' or an int" if option == "--workers" else "expected an integer"
+    assert f"argument {option}" in line and expected in line and repr(value) in line
     assert not (tmp_path / "r").exists()
 
 

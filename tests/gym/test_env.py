@@ -28,8 +28,17 @@ MODES = [
 @pytest.mark.filterwarnings("ignore:.*symmetric and normalized")  # absolute joint targets in rad
 @pytest.mark.parametrize("options", MODES, ids=lambda o: ",".join(f"{k}={v}" for k, v in o.items()))
 def test_passes_the_gymnasium_checker(options):
-    env = SelfTouchEnv(**options)
-    check_env(env, skip_render_check="render_mode" not in options)
+    import gymnasium as gym
+
+    import selftouch.gym
+
+    gym.register_envs(selftouch.gym)
+    env = gym.make("selftouch/SelfTouch-v1", **options).unwrapped  # with its spec: render checked
+    assert isinstance(env, SelfTouchEnv)
+    with warnings.catch_warnings():
+        if "action" not in options or options["action"] == "delta":
+            warnings.simplefilter("error")  # the default env warns of nothing
+        check_env(env, skip_render_check="render_mode" not in options)
 
 
 @pytest.mark.rl
