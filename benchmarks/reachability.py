@@ -14,7 +14,7 @@ tip; no geom of the arm more than 7 mm deep); the movement search is
 0.01 rad, the default) in blocks of ``--block``, to targets uniform over the joint limits, within
 1 rad of home, and steps of 0.15 rad from commands that touched, then ``--directed`` movements
 searching as goal babbling would for the taxels not found yet (the stored touch nearest to a
-missing taxel plus 0.02-0.1 rad of noise). The table is written to
+missing taxel plus 0.02-0.4 rad of noise, ``DIRECTED_SIGMAS``). The table is written to
 ``src/selftouch/simulation/data/reachability.json`` with, per block, the taxels first touched in
 it and how many of them no posture at rest reaches (the budget is enough when the last blocks add
 none). ``--from-table`` prints the shipped
@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 
 from selftouch.simulation import TASK_VERSION, make_nao_task
-from selftouch.simulation.reachability import movement_search, static_search
+from selftouch.simulation.reachability import DIRECTED_SIGMAS, movement_search, static_search
 from selftouch.simulation.reachability_table import TABLE_FILE, load_table, setting_key
 
 OUT = Path(__file__).resolve().parents[1] / "src" / "selftouch" / "simulation" / "data" / TABLE_FILE
@@ -143,7 +143,8 @@ def main() -> None:
             "method": (
                 "static_search(seed spawn 0: 1000 samples, 4 refinements, IK of the pen tip) + "
                 f"movement_search(seed spawn 1: {args.movements} noisy physical movements, then "
-                f"{args.directed} directed ones, blocks of {args.block}); "
+                f"{args.directed} directed ones at noise {DIRECTED_SIGMAS} rad in turn, blocks of "
+                f"{args.block}); "
                 f"benchmarks/reachability.py --seed {args.seed}; each setting records its own "
                 "budget (movements, directed)"
             ),

@@ -389,6 +389,11 @@ def touched_by_movements(
     return counts
 
 
+#: The directed phase's per-joint noises (rad), in turn: DGB's 0.02-0.1 rad and the wide 0.2 and
+#: 0.4 rad of RGB's 0.1 x joint range (0.15-0.42 rad on the Nao's arm) and CMA-ES's first step.
+DIRECTED_SIGMAS: tuple[float, ...] = (0.02, 0.05, 0.1, 0.2, 0.4)
+
+
 def movement_search(
     task: SelfTouchTask,
     *,
@@ -409,7 +414,9 @@ def movement_search(
     ``directed`` movements search as goal babbling would, for the taxels not found yet (neither
     touched nor in ``known``, e.g. the static search's): a goal is one of them at random, the
     command is the stored touch nearest to it in the observation space plus N(0, s^2) per joint,
-    s cycling through 0.02, 0.05 and 0.1 rad; it stops early when nothing is left to find. Every
+    s cycling through :data:`DIRECTED_SIGMAS` (goal babbling's narrow noises up to RGB's wide
+    ones, the scale at which RGB learning touched taxels a narrow search missed); it stops early
+    when nothing is left to find. Every
     movement runs in physical mode with the task's motor noise, all drawn from ``rng``.
     """
     owner = "movement_search"
@@ -463,7 +470,7 @@ def movement_search(
     known_mask = np.zeros(n_taxels, dtype=bool) if known is None else np.asarray(known, bool)
     uv = task.observation_space.taxels
     end = done + directed
-    sigmas = (0.02, 0.05, 0.1)
+    sigmas = DIRECTED_SIGMAS
     while done < end and touching:
         missing = np.flatnonzero(~known_mask & (counts == 0))
         if missing.size == 0:
