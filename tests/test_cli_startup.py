@@ -30,11 +30,10 @@ def test_building_the_parser_imports_nothing_heavy():
 
 
 def test_every_experiment_field_has_an_option_in_the_table():
-    import dataclasses
-
     from selftouch.experiments import ExperimentConfig
+    from selftouch.validation import flat_fields
 
-    fields = [f.name for f in dataclasses.fields(ExperimentConfig)]
+    fields = [f.name for f in flat_fields(ExperimentConfig)]
     table = cli_spec.load_table()["experiment_options"]
     assert sorted(o["field"] for o in table) == sorted(fields)
     assert {o["flags"][0] for o in table} == {cli_spec.option_name(f) for f in fields}

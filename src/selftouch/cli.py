@@ -29,8 +29,9 @@ _NOT_FOR_STUDIES = ("label", "body", "hand", "part", "resolution", "strategy", "
 def _option_fields() -> dict[str, str]:
     """CLI option -> ExperimentConfig field, for every field of the config."""
     from selftouch.experiments.config import ExperimentConfig
+    from selftouch.validation import flat_fields
 
-    return {option_name(f.name): f.name for f in dataclasses.fields(ExperimentConfig)}
+    return {option_name(f.name): f.name for f in flat_fields(ExperimentConfig)}
 
 
 def _parse_cells(text: str) -> tuple[int, ...]:
@@ -254,8 +255,9 @@ def _config_error(
 def _field_default(field: str) -> Any:
     """The default of an ExperimentConfig field."""
     from selftouch.experiments.config import ExperimentConfig
+    from selftouch.validation import flat_fields
 
-    return {f.name: f.default for f in dataclasses.fields(ExperimentConfig)}.get(field)
+    return {f.name: f.default for f in flat_fields(ExperimentConfig)}.get(field)
 
 
 def _cmd_run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:

@@ -99,9 +99,10 @@ def compute() -> dict[str, Any]:
     from selftouch.exploration.modular_configs import modular_strategy_names
     from selftouch.rl.methods import method_names
     from selftouch.robot.nao import DEFAULT_MOTOR_NOISE, NAO, PROJECTIONS
+    from selftouch.validation import flat_fields
 
     strategies = [*strategy_names(), *modular_strategy_names(), *method_names()]
-    fields = {f.name: f for f in dataclasses.fields(ExperimentConfig)}
+    fields = {f.name: f for f in flat_fields(ExperimentConfig)}
     named = {**GROUPS, "strategy": ("strategy", *STRATEGY_OVERRIDES)}
     placed = {name for names in named.values() for name in names}
     groups = {**named, "budget": tuple(n for n in fields if n not in placed)}

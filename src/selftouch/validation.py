@@ -20,7 +20,7 @@ import types
 import typing
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, TypeVar
+from typing import Any, Generic, TypeVar, overload
 
 __all__ = [
     "ParameterError",
@@ -32,6 +32,10 @@ __all__ = [
     "validate_fields",
     "to_dict",
     "from_dict",
+    "flat",
+    "flat_fields",
+    "flat_init",
+    "Forward",
 ]
 
 
@@ -161,6 +165,9 @@ class Anything(Constraint):
         return text + (" or None" if self.allow_none else "")
 
 
+T = TypeVar("T")
+
+
 def param(default: Any = dataclasses.MISSING, *, constraint: Constraint, doc: str = "") -> Any:
     """Declare a config field with its constraint (and a one-line description)."""
     metadata = {"constraint": constraint, "doc": doc}
@@ -169,6 +176,107 @@ def param(default: Any = dataclasses.MISSING, *, constraint: Constraint, doc: st
     if isinstance(default, list | dict | set):
         raise TypeError("Config defaults must be immutable (use a tuple).")
     return dataclasses.field(default=default, metadata=metadata)
+
+
+def flat(kind: type, *, factory: Any = None, doc: str = "") -> Any:
+    """Declare a nested config field whose own fields are flat in plain data (and in ``__init__``).
+
+    ``to_dict`` inlines the nested fields; ``from_dict`` and :func:`flat_init` take them by name.
+    The default is ``factory()`` (``kind()`` if None).
+    """
+    metadata = {"constraint": Anything(kind), "doc": doc, "flat": True}
+    return dataclasses.field(default_factory=factory or kind, metadata=metadata)
+
+
+def _is_flat(f: dataclasses.Field[Any]) -> bool:
+    return bool(f.metadata.get("flat"))
+
+
+def _flat_kind(f: dataclasses.Field[Any]) -> type:
+    kind: type = f.metadata["constraint"].kind
+    return kind
+
+
+def flat_fields(cls: Any) -> tuple[dataclasses.Field[Any], ...]:
+    """The fields of a config as plain data sees them: nested flat configs' fields inlined."""
+    out: list[dataclasses.Field[Any]] = []
+    for f in dataclasses.fields(cls):
+        out.extend(flat_fields(_flat_kind(f)) if _is_flat(f) else (f,))
+    return tuple(out)
+
+
+def flat_init(instance: Any, values: Mapping[str, Any]) -> None:
+    """Set the fields of a frozen config from keyword ``values`` (its own and its flat nests').
+
+    A nested flat config is given whole (``task=TaskSpec(...)``), by its fields' names
+    (``hand="left"``) or both (the names replace the whole's fields); its ``ParameterError`` names
+    the outer config. Unknown names raise ``TypeError``, as a dataclass ``__init__`` does.
+    """
+    cls = type(instance)
+    values = dict(values)
+    for f in dataclasses.fields(cls):
+        if _is_flat(f):
+            kind = _flat_kind(f)
+            own = {g.name for g in dataclasses.fields(kind)}
+            given = {k: values.pop(k) for k in list(values) if k in own}
+            value = values.pop(f.name, None)
+            if value is not None and not isinstance(value, kind):
+                raise ParameterError(
+                    f"The {f.name!r} parameter of {cls.__name__} must be an instance of "
+                    f"{kind.__name__}. Got {value!r} instead."
+                )
+            if value is None:
+                factory: Any = f.default_factory
+                value = factory()
+            if given:
+                base = {g: getattr(value, g) for g in own}
+                value = _named(kind, {**base, **given}, cls.__name__)
+        elif f.name in values:
+            value = values.pop(f.name)
+        elif f.default is not dataclasses.MISSING:
+            value = f.default
+        elif f.default_factory is not dataclasses.MISSING:
+            value = f.default_factory()
+        else:
+            raise TypeError(f"{cls.__name__}.__init__() missing keyword argument {f.name!r}")
+        object.__setattr__(instance, f.name, value)
+    if values:
+        name = next(iter(values))
+        raise TypeError(f"{cls.__name__}.__init__() got an unexpected keyword argument {name!r}")
+
+
+def _named(kind: type[T], values: Mapping[str, Any], owner: str) -> T:
+    """``kind(**values)``, its ``ParameterError`` naming ``owner`` (the config the user built)."""
+    try:
+        return kind(**values)
+    except ParameterError as error:
+        text = str(error).replace(f" of {kind.__name__} ", f" of {owner} ", 1)
+        raise ParameterError(text) from None
+
+
+class Forward(Generic[T]):
+    """A read-only attribute that forwards to the same-named field of a nested config.
+
+    ``hand = Forward[str]("task")`` in a class body makes ``config.hand`` read ``config.task.hand``.
+    """
+
+    def __init__(self, nest: str) -> None:
+        self._nest = nest
+        self._name = ""
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self._name = name
+
+    @overload
+    def __get__(self, instance: None, owner: type | None = None) -> Forward[T]: ...
+
+    @overload
+    def __get__(self, instance: object, owner: type | None = None) -> T: ...
+
+    def __get__(self, instance: object | None, owner: type | None = None) -> Any:
+        if instance is None:
+            return self
+        return getattr(getattr(instance, self._nest), self._name)
 
 
 def validate_fields(instance: Any) -> None:
@@ -191,7 +299,13 @@ def to_dict(config: Any) -> dict[str, Any]:
 
     def convert(value: Any) -> Any:
         if dataclasses.is_dataclass(value) and not isinstance(value, type):
-            out = {f.name: convert(getattr(value, f.name)) for f in dataclasses.fields(value)}
+            out: dict[str, Any] = {}
+            for f in dataclasses.fields(value):
+                item = convert(getattr(value, f.name))
+                if _is_flat(f):
+                    out.update(item)
+                else:
+                    out[f.name] = item
             return out
         if isinstance(value, tuple | list):
             return [convert(v) for v in value]
@@ -200,9 +314,6 @@ def to_dict(config: Any) -> dict[str, Any]:
     result = convert(config)
     assert isinstance(result, dict)
     return result
-
-
-T = TypeVar("T")
 
 
 def _suggest(name: str, allowed: Sequence[str]) -> str:
@@ -222,14 +333,23 @@ def _dataclass_type(annotation: Any) -> type | None:
     return None
 
 
+def _flat_hints(cls: Any) -> dict[str, Any]:
+    """The type hints of a config's fields, nested flat configs' fields inlined."""
+    hints = dict(typing.get_type_hints(cls))
+    for f in dataclasses.fields(cls):
+        if _is_flat(f):
+            hints.update(_flat_hints(_flat_kind(f)))
+    return hints
+
+
 def from_dict(cls: type[T], data: Mapping[str, Any], *, where: str = "") -> T:
     """Build config ``cls`` from plain data; unknown names raise with a close-match suggestion."""
     if not isinstance(data, Mapping):
         raise ParameterError(
             f"{where or cls.__name__} must be a table of parameters; got {type(data).__name__}."
         )
-    hints = typing.get_type_hints(cls)
-    names = [f.name for f in dataclasses.fields(cls)]  # type: ignore[arg-type]
+    hints = _flat_hints(cls)
+    names = [f.name for f in flat_fields(cls)]
     kwargs: dict[str, Any] = {}
     for key, value in data.items():
         if key not in names:

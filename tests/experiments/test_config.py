@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import re
 
@@ -24,7 +23,7 @@ from selftouch.experiments import (
     study_preset_names,
 )
 from selftouch.exploration import strategy_names
-from selftouch.validation import Interval, Options, ParameterError
+from selftouch.validation import Interval, Options, ParameterError, flat_fields
 
 
 def test_defaults_are_the_run_default():
@@ -169,9 +168,9 @@ def _bad_value(constraint):
     return "bad name with spaces!"
 
 
-@pytest.mark.parametrize("field", [f.name for f in dataclasses.fields(ExperimentConfig)])
+@pytest.mark.parametrize("field", [f.name for f in flat_fields(ExperimentConfig)])
 def test_every_field_has_a_constraint_that_rejects_a_bad_value(field):
-    info = {f.name: f for f in dataclasses.fields(ExperimentConfig)}[field]
+    info = {f.name: f for f in flat_fields(ExperimentConfig)}[field]
     constraint = info.metadata["constraint"]
     assert info.metadata["doc"]
     with pytest.raises(ParameterError, match=re.escape(f"The {field!r} parameter")):

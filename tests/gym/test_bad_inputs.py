@@ -26,7 +26,11 @@ def env():
         ({"part": None}, "The 'part' parameter of SelfTouchEnv must be one of ['torso', 'head', "),
         ({"part": "elbow"}, "'part' parameter of SelfTouchEnv must be one of ['torso', 'head', "),
         ({"hand": "middle"}, "The 'hand' parameter of SelfTouchEnv must be one of ['right', "),
-        ({"part": "r_wrist"}, "the right hand cannot touch 'r_wrist'. Got 'r_wrist' instead."),
+        (
+            {"part": "r_wrist"},
+            "The 'part' parameter of SelfTouchEnv cannot be 'r_wrist' with hand 'right' (a hand "
+            "cannot touch its own wrist)",
+        ),
         ({"resolution": "medium"}, "'resolution' parameter of SelfTouchEnv must be one of ['low',"),
         ({"mode": "slow"}, "The 'mode' parameter of SelfTouchEnv must be one of [None, 'fast', "),
         ({"targets": "some"}, "The 'targets' parameter of SelfTouchEnv must be one of ['all', "),

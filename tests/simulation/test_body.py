@@ -167,8 +167,8 @@ def test_skin_parts_option_limits_sensing():
         ),
         ("mode", "slow", "must be one of ['fast', 'physical']. Got 'slow' instead."),
         ("collisions", "none", "must be one of ['hand', 'all']. Got 'none' instead."),
-        ("motor_noise", -0.01, "must be a float in the range [0.0, inf). Got -0.01 instead."),
-        ("start_jitter", float("nan"), "must be a float in the range [0.0, inf). Got nan instead."),
+        ("motor_noise", -0.01, "must be a float in the range [0.0, 0.5]. Got -0.01 instead."),
+        ("start_jitter", float("nan"), "must be a float in the range [0.0, 0.5]. Got nan instead."),
         ("timeout", 0, "must be a float in the range (0.0, inf). Got 0 instead."),
         ("bisection_steps", 1.5, "must be an int in the range [0, inf). Got 1.5 instead."),
     ],
@@ -254,12 +254,16 @@ def test_wrist_targets_are_touched_by_the_other_hand():
     with pytest.raises(
         ParameterError,
         match=re.escape(
-            "The 'part' parameter of make_nao_task cannot be 'r_wrist' with hand 'right': the "
-            "right hand cannot touch its own wrist."
+            "The 'part' parameter of make_nao_task cannot be 'r_wrist' with hand 'right' (a hand "
+            "cannot touch its own wrist); use part 'l_wrist' or the other hand."
         ),
     ):
         make_nao_task(hand="right", part="r_wrist")
     with pytest.raises(
-        ValueError, match=re.escape("'projection' parameter for part 'torso' must be one of")
+        ValueError,
+        match=re.escape(
+            "The 'projection' parameter of make_nao_task must be one of ['planar', 'cylindrical', "
+            "'cylindrical-arc'] (or None) for part 'torso'. Got 'sleeve' instead."
+        ),
     ):
         make_nao_task(part="torso", projection="sleeve")

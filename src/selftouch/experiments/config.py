@@ -18,14 +18,28 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, Literal
 
-from selftouch.robot.nao import DEFAULT_MOTOR_NOISE
-from selftouch.robot.nao import PROJECTIONS as NAO_PROJECTIONS
+from selftouch.simulation.spec import (
+    RESOLUTIONS,
+    WHOLE_BODY,
+    Body,
+    Collisions,
+    Hand,
+    Metric,
+    Mode,
+    Part,
+    Projection,
+    Resolution,
+    TaskSpec,
+)
 from selftouch.validation import (
     Constraint,
+    Forward,
     Interval,
     Options,
     ParameterError,
     Sequence_,
+    flat,
+    flat_init,
     from_dict,
     param,
     to_dict,
@@ -37,22 +51,9 @@ __all__ = [
     "PAPER_STRATEGIES",
     "STRATEGY_OVERRIDES",
     "WHOLE_BODY",
+    "RESOLUTIONS",
 ]
 
-HANDS = ("right", "left")
-PARTS = ("torso", "head", "r_wrist", "l_wrist", "whole-body")
-#: The pseudo-part of whole-body experiments: both hands, every part they can touch.
-WHOLE_BODY = "whole-body"
-RESOLUTIONS = ("low", "high")
-MODES = ("fast", "physical")
-#: Every projection the Nao's parts offer (which part offers which: ``robot.nao.PROJECTIONS``).
-PROJECTIONS: tuple[str | None, ...] = (
-    None,
-    *dict.fromkeys(name for options in NAO_PROJECTIONS.values() for name in options),
-)
-METRICS = ("euclidean", "graph")
-BODIES = ("nao", "toy")
-COLLISIONS = ("hand", "all")
 #: Upper bounds of the trial budget (a bad value is refused before any memory is taken).
 MAX_TRIALS = 10_000
 MAX_ITERATIONS = 10_000_000
@@ -179,7 +180,7 @@ def _all_strategy_names() -> tuple[str, ...]:
     return _strategy_names() + _modular_names() + _rl_names()
 
 
-@dataclass(frozen=True, kw_only=True)
+@dataclass(frozen=True, kw_only=True, init=False)
 class ExperimentConfig:
     """One experiment: a body task x one exploration strategy, its trials and its evaluation.
 
@@ -193,75 +194,12 @@ class ExperimentConfig:
         doc="Experiment name in results; None = '<hand>-<part>-<resolution>__<strategy>'.",
     )
     """Experiment name in results; None = ``<hand>-<part>-<resolution>__<strategy>``."""
-    body: Literal["nao", "toy"] = param(
-        "nao", constraint=Options(BODIES), doc="The body: the Nao in MuJoCo, or the toy planar arm."
+    task: TaskSpec = flat(
+        TaskSpec, doc="The body task (flat in plain data: body, hand, part, ..., goal_padding)."
     )
-    """The body: ``"nao"`` (MuJoCo) or ``"toy"`` (pure-NumPy planar arm with a skin band, for tests;
-    it ignores ``hand``, ``part``, ``mode`` and ``projection``)."""
-    hand: Literal["right", "left"] = param(
-        "right", constraint=Options(HANDS), doc="The acting hand (the one holding the pen)."
-    )
-    """The acting hand (the one holding the pen)."""
-    part: Literal["torso", "head", "r_wrist", "l_wrist", "whole-body"] = param(
-        "torso", constraint=Options(PARTS), doc="The target skin part, or 'whole-body'."
-    )
-    """The target skin part; a hand cannot target its own wrist. ``"whole-body"``: both hands
-    explore every part they can touch with a modular strategy (``amb-dgb``, ``random-dgb``,
-    ``fixed-dgb``, ...); ``hand`` and ``projection`` are then unused."""
-    neck: bool = param(
-        True,
-        constraint=Options((True, False)),
-        doc="Whole-body experiments: each hand's command includes the two neck joints.",
-    )
-    """Whole-body experiments: whether each hand's command includes the two neck joints."""
-    resolution: Literal["low", "high"] = param(
-        "low",
-        constraint=Options(RESOLUTIONS),
-        doc="Skin resolution: one taxel per triangle or ten.",
-    )
-    """Skin resolution: ``"low"`` (one taxel per triangle) or ``"high"`` (ten per triangle)."""
-    mode: Literal["fast", "physical"] = param(
-        "physical", constraint=Options(MODES), doc="Simulation mode of a movement."
-    )
-    """Simulation mode: ``"physical"`` (position servos + contacts: the paper's protocol, default)
-    or ``"fast"`` (a kinematic sweep: a quicker stand-in, labelled as such in every output)."""
-    collisions: Literal["hand", "all"] = param(
-        "hand",
-        constraint=Options(COLLISIONS),
-        doc="Collision rule: 'hand' (the original's: only the hands collide) or 'all'.",
-    )
-    """Collision rule: ``"hand"`` (the original Gazebo model's: only the hand, pen and wrist
-    casing collide with other body parts; the upper arm and forearm pass through) or ``"all"``
-    (every arm link collides)."""
-    motor_noise: float = param(
-        DEFAULT_MOTOR_NOISE,
-        constraint=Interval(float, 0.0, 0.5),
-        doc="Std (rad) of the execution noise on every commanded joint.",
-    )
-    """Std (rad) of the Gaussian execution noise on every commanded joint (0: a deterministic
-    body, on which replaying a stored command always repeats its touch)."""
-    start_jitter: float = param(
-        0.0,
-        constraint=Interval(float, 0.0, 0.5),
-        doc="Std (rad) of the Gaussian jitter of the start posture of every movement.",
-    )
-    """Std (rad) of the Gaussian jitter of the start posture of every movement."""
-    projection: Literal["planar", "cylindrical", "cylindrical-arc", "sleeve"] | None = param(
-        None,
-        constraint=Options(PROJECTIONS),
-        doc="Observation-space projection; None = the paper's.",
-    )
-    """Observation-space projection; None = the paper's choice for the part and resolution."""
-    metric: Literal["euclidean", "graph"] = param(
-        "euclidean", constraint=Options(METRICS), doc="Distance between taxels for reaching errors."
-    )
-    """Distance between taxels for reaching errors: in the projection, or over the taxel graph."""
-    goal_padding: float = param(
-        1.0,
-        constraint=Interval(float, 0.0, None),
-        doc="Goal-space padding on each side, as a fraction of the taxel box extent.",
-    )
-    """Goal-space padding on each side, as a fraction of the taxel box extent (1.0: scripts)."""
+    """The body task: :class:`~selftouch.simulation.spec.TaskSpec` (its fields are flat on the
+    command line, in config files and in ``experiment.json``; ``config.hand`` reads
+    ``config.task.hand``)."""
     strategy: str = param(
         "dgb-32x32",
         constraint=_StrategyName(),
@@ -393,6 +331,24 @@ class ExperimentConfig:
     """Extra std (rad) of Gaussian noise on the command of the second and later grid tries; 0:
     the tries differ only by the body's execution noise, as in the original (Gazebo varied)."""
 
+    body = Forward[Body]("task")
+    hand = Forward[Hand]("task")
+    part = Forward[Part]("task")
+    neck = Forward[bool]("task")
+    resolution = Forward[Resolution]("task")
+    mode = Forward[Mode]("task")
+    collisions = Forward[Collisions]("task")
+    motor_noise = Forward[float]("task")
+    start_jitter = Forward[float]("task")
+    projection = Forward[Projection | None]("task")
+    metric = Forward[Metric]("task")
+    goal_padding = Forward[float]("task")
+
+    def __init__(self, **values: Any) -> None:
+        """Build from field values; the task's fields may be given flat (``hand="left"``)."""
+        flat_init(self, values)
+        self.__post_init__()
+
     def __post_init__(self) -> None:
         if isinstance(self.cells, list):
             object.__setattr__(self, "cells", tuple(self.cells))
@@ -414,41 +370,21 @@ class ExperimentConfig:
             if isinstance(constraint, Interval) and constraint.kind is float and value is not None:
                 object.__setattr__(self, f.name, float(value))
         modular = self.strategy in _modular_names()
-        if (self.part == WHOLE_BODY) != modular:
+        if (self.task.part == WHOLE_BODY) != modular:
             single = _strategy_names() + _rl_names()
-            allowed = list(_modular_names() if self.part == WHOLE_BODY else single)
+            allowed = list(_modular_names() if self.task.part == WHOLE_BODY else single)
             raise ParameterError(
                 f"The 'strategy' parameter of ExperimentConfig must be one of {allowed} for part "
-                f"{self.part!r}. Got {self.strategy!r} instead."
+                f"{self.task.part!r}. Got {self.strategy!r} instead."
             )
         if self.rl:
             self._check_rl()
-        if self.part == WHOLE_BODY and self.overrides:
+        if self.task.part == WHOLE_BODY and self.overrides:
             name = next(iter(self.overrides))
             raise ParameterError(
                 f"The {name!r} parameter of ExperimentConfig must be None for whole-body "
                 f"experiments (the modular strategy fixes its modules' parameters). Got "
                 f"{getattr(self, name)!r} instead."
-            )
-        own_wrist = {"right": "r_wrist", "left": "l_wrist"}[self.hand]
-        if self.body == "nao" and self.part == own_wrist:
-            other = "l_wrist" if own_wrist == "r_wrist" else "r_wrist"
-            raise ParameterError(
-                f"The 'part' parameter of ExperimentConfig cannot be {self.part!r} with hand "
-                f"{self.hand!r} (a hand cannot touch its own wrist); use part {other!r} or the "
-                f"other hand."
-            )
-        if self.body == "nao" and self.projection is not None and self.part != WHOLE_BODY:
-            allowed = list(NAO_PROJECTIONS[self.part])
-            if self.projection not in allowed:
-                raise ParameterError(
-                    f"The 'projection' parameter of ExperimentConfig must be one of {allowed} "
-                    f"(or None) for part {self.part!r}. Got {self.projection!r} instead."
-                )
-        if self.body == "toy" and self.metric != "euclidean":
-            raise ParameterError(
-                f"The 'metric' parameter of ExperimentConfig must be 'euclidean' for the toy "
-                f"body. Got {self.metric!r} instead."
             )
         if self.eval_every > self.n_iterations:
             raise ParameterError(
@@ -469,10 +405,10 @@ class ExperimentConfig:
 
     def _check_rl(self) -> None:
         """An RL strategy: the Nao, one part, no goal-babbling overrides, no goal grid."""
-        if self.body != "nao":
+        if self.task.body != "nao":
             raise ParameterError(
                 f"The 'body' parameter of ExperimentConfig must be 'nao' for the RL strategy "
-                f"{self.strategy!r} (the Gymnasium env is the Nao's). Got {self.body!r} instead."
+                f"{self.strategy!r} (the Gymnasium env is the Nao's). Got {self.task.body!r} instead."
             )
         if self.overrides:
             name = next(iter(self.overrides))
@@ -508,24 +444,19 @@ class ExperimentConfig:
     @property
     def task_name(self) -> str:
         """The body task, e.g. ``right-torso-low`` (``toy-low`` for the toy body)."""
-        if self.part == WHOLE_BODY:
-            prefix = "toy-" if self.body == "toy" else ""
-            return f"{prefix}whole-body-{self.resolution}"
-        if self.body == "toy":
-            return f"toy-{self.resolution}"
-        return f"{self.hand}-{self.part}-{self.resolution}"
+        return self.task.name
 
     @property
     def whole_body(self) -> bool:
         """Whether this is a whole-body (modular) experiment."""
-        return self.part == WHOLE_BODY
+        return self.task.whole_body
 
     def whole_body_config(self) -> Any:
         """The :class:`~selftouch.experiments.whole_body.WholeBodyConfig` of a whole-body experiment."""
         from selftouch.experiments.whole_body import WholeBodyConfig
 
-        names = [f.name for f in dataclasses.fields(WholeBodyConfig)]
-        return WholeBodyConfig(**{name: getattr(self, name) for name in names})
+        names = ("strategy", "n_trials", "n_iterations", "eval_every", "eval_repeats", "seed")
+        return WholeBodyConfig(task=self.task, **{name: getattr(self, name) for name in names})
 
     @property
     def variant(self) -> str:

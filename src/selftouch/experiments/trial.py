@@ -26,6 +26,7 @@ from selftouch.experiments.evaluation import TestOutcome, evaluate
 from selftouch.experiments.results import METRICS_COLUMNS, TESTS_COLUMNS
 from selftouch.experiments.variants import resolve_strategy
 from selftouch.interface import Environment
+from selftouch.simulation.factory import make_task
 
 __all__ = [
     "TrialResult",
@@ -50,35 +51,12 @@ def trial_seed(config: ExperimentConfig, trial: int) -> np.random.SeedSequence:
 
 
 def make_environment(config: ExperimentConfig, *, rng: np.random.Generator) -> Environment:
-    """Build the body task of ``config`` (the Nao in MuJoCo, or the toy body).
+    """Build the body task of ``config``: ``simulation.factory.make_task(config.task, rng)``.
 
     ``rng`` is the body's execution-noise generator (unused when ``motor_noise`` is 0). A
-    whole-body experiment gets its modular body (``experiments.whole_body``).
+    whole-body experiment gets its modular body.
     """
-    if config.whole_body:
-        from selftouch.experiments.whole_body import make_modular_environment
-
-        return make_modular_environment(config.whole_body_config(), rng=rng)
-    if config.body == "toy":
-        from selftouch.simulation.toy import ToyArm, ToyArmConfig
-
-        geometry = ToyArmConfig.for_resolution(config.resolution, padding=config.goal_padding)
-        return ToyArm(geometry, motor_noise=config.motor_noise, rng=rng)
-    from selftouch.simulation import make_nao_task
-
-    return make_nao_task(
-        hand=config.hand,
-        part=config.part,
-        resolution=config.resolution,
-        mode=config.mode,
-        projection=config.projection,
-        metric=config.metric,
-        goal_padding=config.goal_padding,
-        collisions=config.collisions,
-        motor_noise=config.motor_noise,
-        start_jitter=config.start_jitter,
-        rng=rng,
-    )
+    return make_task(config.task, rng)
 
 
 @dataclass(frozen=True, eq=False)

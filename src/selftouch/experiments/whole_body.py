@@ -22,7 +22,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -30,8 +30,18 @@ import pandas as pd
 from selftouch.experiments.evaluation import evaluate
 from selftouch.experiments.results import MODULE_TAXELS_COLUMNS as MODULE_TAXELS_FILE_COLUMNS
 from selftouch.experiments.results import MODULE_TESTS_COLUMNS, MODULES_COLUMNS
-from selftouch.robot.nao import DEFAULT_MOTOR_NOISE
-from selftouch.validation import Interval, Options, ParameterError, param, validate_fields
+from selftouch.simulation.factory import make_task
+from selftouch.simulation.spec import WHOLE_BODY, Body, Collisions, Mode, Resolution, TaskSpec
+from selftouch.validation import (
+    Forward,
+    Interval,
+    Options,
+    ParameterError,
+    flat,
+    flat_init,
+    param,
+    validate_fields,
+)
 
 __all__ = [
     "WholeBodyConfig",
@@ -57,7 +67,7 @@ def _strategies() -> tuple[str, ...]:
     return modular_strategy_names()
 
 
-@dataclass(frozen=True, kw_only=True)
+@dataclass(frozen=True, kw_only=True, init=False)
 class WholeBodyConfig:
     """A whole-body experiment: both hands x every part they can touch, one modular strategy.
 
@@ -65,35 +75,16 @@ class WholeBodyConfig:
     mean the same thing.
     """
 
-    body: Literal["nao", "toy"] = param(
-        "nao", constraint=Options(("nao", "toy")), doc="The Nao in MuJoCo, or the toy arms."
+    task: TaskSpec = flat(
+        TaskSpec,
+        factory=lambda: TaskSpec(part=WHOLE_BODY),
+        doc="The body task (part 'whole-body'; flat: body, resolution, mode, ...).",
     )
-    """``"nao"`` (both arms and the head in MuJoCo) or ``"toy"`` (two planar toy arms, two bands
-    each: for fast tests; it ignores ``mode``, ``collisions``, ``start_jitter`` and ``neck``)."""
-    resolution: Literal["low", "high"] = param(
-        "low", constraint=Options(("low", "high")), doc="Skin resolution."
-    )
-    """Skin resolution: ``"low"`` (one taxel per triangle) or ``"high"`` (ten per triangle)."""
-    mode: Literal["fast", "physical"] = param(
-        "physical", constraint=Options(("fast", "physical")), doc="Simulation mode of a movement."
-    )
-    """Simulation mode: ``"physical"`` (position servos + contacts, default) or ``"fast"``."""
-    collisions: Literal["hand", "all"] = param(
-        "hand", constraint=Options(("hand", "all")), doc="Collision rule."
-    )
-    """Collision rule: ``"hand"`` (the original's: only the hands collide) or ``"all"``."""
-    motor_noise: float = param(
-        DEFAULT_MOTOR_NOISE,
-        constraint=Interval(float, 0.0, 0.5),
-        doc="Std (rad) of the execution noise on every commanded joint.",
-    )
-    """Std (rad) of the Gaussian execution noise on every joint (0: a deterministic body)."""
-    start_jitter: float = param(
-        0.0, constraint=Interval(float, 0.0, 0.5), doc="Std (rad) of the start-posture jitter."
-    )
-    """Std (rad) of the Gaussian jitter of the start posture of every movement."""
-    neck: bool = param(True, constraint=Options((True, False)), doc="Hands command the neck.")
-    """Whether a hand's command includes the two neck joints (else the head holds still)."""
+    """The body task, part ``"whole-body"``: ``body`` is ``"nao"`` (both arms and the head in
+    MuJoCo) or ``"toy"`` (two planar toy arms, two bands each: for fast tests; it ignores
+    ``mode``, ``collisions``, ``start_jitter`` and ``neck``); ``neck``: whether a hand's command
+    includes the two neck joints (else the head holds still). ``hand`` and ``projection`` are
+    unused, and so (as before) are ``metric`` and ``goal_padding``."""
     strategy: str = param("amb-dgb", constraint=Options(_strategies()), doc="Modular strategy.")
     """Registered modular strategy (``selftouch.exploration.modular_strategy_names()``)."""
     n_trials: int = param(10, constraint=Interval(int, 1, 10_000), doc="Number of trials.")
@@ -114,10 +105,26 @@ class WholeBodyConfig:
     seed: int = param(0, constraint=Interval(int, 0, None), doc="Root seed of the trials.")
     """Root seed (entropy of ``numpy.random.SeedSequence``) of the trials."""
 
+    body = Forward[Body]("task")
+    resolution = Forward[Resolution]("task")
+    mode = Forward[Mode]("task")
+    collisions = Forward[Collisions]("task")
+    motor_noise = Forward[float]("task")
+    start_jitter = Forward[float]("task")
+    neck = Forward[bool]("task")
+
+    def __init__(self, **values: Any) -> None:
+        """Build from field values; the task's fields may be given flat (``body="toy"``)."""
+        flat_init(self, values)
+        self.__post_init__()
+
     def __post_init__(self) -> None:
         validate_fields(self)
-        for name in ("motor_noise", "start_jitter"):
-            object.__setattr__(self, name, float(getattr(self, name)))
+        if not self.task.whole_body:
+            raise ParameterError(
+                f"The 'part' parameter of WholeBodyConfig must be {WHOLE_BODY!r}. "
+                f"Got {self.task.part!r} instead."
+            )
         if self.eval_every > self.n_iterations:
             raise ParameterError(
                 f"The 'eval_every' parameter of WholeBodyConfig must be at most n_iterations "
@@ -179,26 +186,7 @@ def whole_body_seed(config: WholeBodyConfig, trial: int) -> np.random.SeedSequen
 
 def make_modular_environment(config: WholeBodyConfig, *, rng: np.random.Generator) -> Any:
     """The modular body of ``config`` (whole-body Nao, or two toy arms with two bands each)."""
-    if config.body == "toy":
-        from selftouch.simulation.toy_modules import ToyModularBody
-
-        return ToyModularBody(
-            hands=("right", "left"),
-            resolution=config.resolution,
-            motor_noise=config.motor_noise,
-            rng=rng,
-        )
-    from selftouch.simulation.whole_body import make_whole_body_task
-
-    return make_whole_body_task(
-        resolution=config.resolution,
-        mode=config.mode,
-        collisions=config.collisions,
-        motor_noise=config.motor_noise,
-        start_jitter=config.start_jitter,
-        neck=config.neck,
-        rng=rng,
-    )
+    return make_task(config.task, rng)
 
 
 def run_whole_body_trial(

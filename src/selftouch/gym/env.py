@@ -29,8 +29,6 @@ from __future__ import annotations
 
 import difflib
 import numbers
-import os
-import sys
 from typing import Any
 
 import gymnasium as gym
@@ -40,11 +38,12 @@ from gymnasium import logger, spaces
 
 from selftouch.gym.goal import GOAL_DIM, TIP_BOUND, GoalRule
 from selftouch.gym.kinematics import PenTip
+from selftouch.gym.options import check_env_options, display_available, task_spec
 from selftouch.gym.registration import DEFAULT_MAX_STEPS
-from selftouch.robot.nao import NAO
 from selftouch.simulation.body import ReachOutcome
-from selftouch.simulation.task import TASK_VERSION, SelfTouchTask, make_nao_task
-from selftouch.validation import Interval, Options, ParameterError
+from selftouch.simulation.spec import TaskSpec
+from selftouch.simulation.task import TASK_VERSION, SelfTouchTask
+from selftouch.validation import ParameterError
 
 __all__ = ["SelfTouchEnv", "ResetNeeded", "DEFAULT_MAX_STEPS", "DEFAULT_MAX_DELTA"]
 
@@ -57,21 +56,6 @@ _VIEWS = {"torso": {"elevation": -37.0}, "head": {"azimuth": 190.0}}
 
 class ResetNeeded(gym_error.ResetNeeded, RuntimeError):
     """``step()`` was called before ``reset()`` or after the episode ended."""
-
-
-def _display_available() -> bool:
-    """Whether an interactive window can be opened (a display on Linux; assumed elsewhere)."""
-    if not sys.platform.startswith("linux"):
-        return True
-    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
-
-
-def _check(name: str, value: Any, constraint: Interval | Options) -> None:
-    if not constraint.check(value):
-        raise ParameterError(
-            f"The {name!r} parameter of SelfTouchEnv must be {constraint.describe()}. "
-            f"Got {value!r} instead."
-        )
 
 
 def _float32_inside(low: np.ndarray, high: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -107,11 +91,13 @@ class SelfTouchEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         legend: draw a colour legend band at the bottom of ``rgb_array`` pictures.
         task: a ready task to wrap (shared, e.g. by a vector env) instead of building one; its
             hand, part, resolution and mode then replace those arguments.
-        task_options: further keyword arguments of ``make_nao_task`` (e.g. motor noise).
+        task_options: further fields of the env's
+            :class:`~selftouch.simulation.spec.TaskSpec` (e.g. ``motor_noise``); the built task's
+            spec is :attr:`task_spec`.
     """
 
     metadata = {  # "human" only where a window can open (so check_env passes on a server)
-        "render_modes": ["rgb_array", "human"] if _display_available() else ["rgb_array"],
+        "render_modes": ["rgb_array", "human"] if display_available() else ["rgb_array"],
         "render_fps": 4,
         "task_version": TASK_VERSION,
     }
@@ -139,66 +125,15 @@ class SelfTouchEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         task_options: dict[str, Any] | None = None,
     ) -> None:
         init = {k: v for k, v in locals().items() if k not in ("self", "__class__")}
-        _check("hand", hand, Options(("right", "left")))
-        _check("part", part, Options(NAO.part_names))
-        if part == f"{hand[0]}_wrist":
-            raise ParameterError(
-                f"The 'part' parameter of SelfTouchEnv must not be the acting hand's own wrist: "
-                f"the {hand} hand cannot touch {part!r}. Got {part!r} instead."
-            )
-        _check("resolution", resolution, Options(("low", "high")))
-        _check("mode", mode, Options((None, "fast", "physical")))
-        _check("targets", targets, Options(("all", "test")))
-        _check("action", action, Options(("absolute", "delta")))
-        _check("reward_type", reward_type, Options(("sparse", "dense")))
-        _check("distance_threshold", distance_threshold, Interval(float, 0, None, "neither", True))
-        _check("max_steps", max_steps, Interval(int, 1, 1000, allow_none=True))
-        if action == "absolute" and max_steps not in (None, 1):
-            raise ParameterError(
-                f"The 'max_steps' parameter of SelfTouchEnv must be 1 or None with "
-                f"action='absolute' (an episode is one movement). Got {max_steps!r} instead."
-            )
-        _check("max_delta", max_delta, Interval(float, 0, 10, "right"))
-        _check("observe_tip", observe_tip, Options((False, True)))
-        _check("observe_taxels", observe_taxels, Options((False, True)))
-        if render_mode == "human" and not _display_available():
-            raise gym_error.DependencyNotInstalled(
-                "render_mode='human' opens a MuJoCo viewer window and needs a display (DISPLAY "
-                "is not set); on a machine without a screen use render_mode='rgb_array'."
-            )
-        _check("render_mode", render_mode, Options((None, *self.metadata["render_modes"])))
-        _check("width", width, Interval(int, 1, 1600))
-        _check("height", height, Interval(int, 1, 1200))
-        _check("legend", legend, Options((False, True)))
-        if legend and height < 120:
-            raise ParameterError(
-                f"The 'height' parameter of SelfTouchEnv must be at least 120 with legend=True "
-                f"(room for the legend band). Got {height!r} instead."
-            )
-        if task is not None and not isinstance(task, SelfTouchTask):
-            raise ParameterError(
-                f"The 'task' parameter of SelfTouchEnv must be a SelfTouchTask or None. "
-                f"Got {type(task).__name__} instead."
-            )
-        if task_options is not None and not isinstance(task_options, dict):
-            raise ParameterError(
-                f"The 'task_options' parameter of SelfTouchEnv must be a dict or None. "
-                f"Got {type(task_options).__name__} instead."
-            )
+        check_env_options(init, self.metadata["render_modes"])
         if task is None:
-            kwargs: dict[str, Any] = {
-                **(task_options or {}),
-                "hand": hand,
-                "part": part,
-                "resolution": resolution,
-            }
-            if mode is not None:
-                kwargs["mode"] = mode
-            task = make_nao_task(**kwargs)
+            task = SelfTouchTask.from_spec(task_spec(hand, part, resolution, mode, task_options))
         #: the options this env was built from (pickling rebuilds the MuJoCo task from them)
         self._init = {**init, "task": None, "task_options": dict(task_options or {})}
         self._shared_task = init["task"] is not None
         self.task = task
+        #: the task of this env (hand, part, resolution, mode, noise, goal space)
+        self.task_spec: TaskSpec = task.spec
         self.render_mode = render_mode
         self.action_mode = action
         self.max_steps = 1 if action == "absolute" else (max_steps or DEFAULT_MAX_STEPS)
@@ -206,9 +141,24 @@ class SelfTouchEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self.observe_tip = observe_tip
         self.observe_taxels = observe_taxels
         self.width, self.height, self.legend = width, height, legend
+        self._build_goals(targets, distance_threshold, reward_type)
+        self._build_spaces()
+        self._target: int | None = None
+        self._ended = False
+        self._steps = 0
+        self._q = task.action_space.home.copy()
+        self._outcome: ReachOutcome | None = None
+        self._achieved = np.zeros(GOAL_DIM)
+        self._runner: SelfTouchTask = task
+        self._scene: Any = None
+        self._viewer: Any = None
 
+    def _build_goals(
+        self, targets: str, distance_threshold: float | None, reward_type: str
+    ) -> None:
+        """The target candidates, the goal rule, every taxel's goal and the miss error."""
+        task = self.task
         space = task.observation_space
-        joints = task.action_space
         self._candidates = np.array(
             space.test_taxels if targets == "test" else range(space.n_taxels), dtype=np.int64
         )
@@ -230,7 +180,11 @@ class SelfTouchEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         #: largest taxel-to-taxel error in the task's metric if larger (never below a touch's error).
         self.miss_error = max(float(np.linalg.norm(space.high - space.low)), largest)
 
-        if action == "absolute":
+    def _build_spaces(self) -> None:
+        """The action space (absolute joint targets or normalised deltas) and the observation space."""
+        space = self.task.observation_space
+        joints = self.task.action_space
+        if self.action_mode == "absolute":
             self.action_space = spaces.Box(
                 *_float32_inside(joints.low, joints.high), dtype=np.float32
             )
@@ -238,10 +192,10 @@ class SelfTouchEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             self.action_space = spaces.Box(-1.0, 1.0, (joints.motor_dim,), dtype=np.float32)
         low = [joints.low]
         high = [joints.high]
-        if observe_tip:
+        if self.observe_tip:
             low.append(np.full(3, -TIP_BOUND))
             high.append(np.full(3, TIP_BOUND))
-        if observe_taxels:
+        if self.observe_taxels:
             low.append(np.zeros(space.n_taxels))
             high.append(np.ones(space.n_taxels))
         low.append(np.zeros(1))
@@ -256,15 +210,6 @@ class SelfTouchEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
                 "desired_goal": goal_box,
             }
         )
-        self._target: int | None = None
-        self._ended = False
-        self._steps = 0
-        self._q = joints.home.copy()
-        self._outcome: ReachOutcome | None = None
-        self._achieved = np.zeros(GOAL_DIM)
-        self._runner: SelfTouchTask = task
-        self._scene: Any = None
-        self._viewer: Any = None
 
     # ------------------------------------------------------------------ pickling
     _EPISODE = ("_target", "_ended", "_steps", "_q", "_outcome", "_achieved")

@@ -7,7 +7,8 @@ from typing import Any
 from gymnasium.vector import AutoresetMode, SyncVectorEnv
 
 from selftouch.gym.env import SelfTouchEnv
-from selftouch.simulation.task import make_nao_task
+from selftouch.gym.options import task_spec
+from selftouch.simulation.task import SelfTouchTask
 
 __all__ = ["SelfTouchVectorEnv"]
 
@@ -44,13 +45,14 @@ class SelfTouchVectorEnv(SyncVectorEnv):
         if max_episode_steps is not None and kwargs.get("action", "delta") == "delta":
             kwargs.setdefault("max_steps", max_episode_steps)
         SelfTouchEnv(**kwargs).close()  # validate the options (clear errors) before building
-        task_kwargs: dict[str, Any] = {
-            **(kwargs.get("task_options") or {}),
-            **{k: kwargs[k] for k in ("hand", "part", "resolution") if k in kwargs},
-        }
-        if kwargs.get("mode") is not None:
-            task_kwargs["mode"] = kwargs["mode"]
-        self.task = make_nao_task(**task_kwargs)
+        spec = task_spec(
+            kwargs.get("hand", "right"),
+            kwargs.get("part", "torso"),
+            kwargs.get("resolution", "low"),
+            kwargs.get("mode"),
+            kwargs.get("task_options"),
+        )
+        self.task = SelfTouchTask.from_spec(spec)
         env_kwargs = {
             k: v
             for k, v in kwargs.items()

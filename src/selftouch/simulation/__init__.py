@@ -1,5 +1,5 @@
 """The simulated body in MuJoCo: model generation, movements (fast and physical) with motor noise,
-the self-touch task, measured reachability of the taxels.
+the self-touch task (``TaskSpec``, ``make_task``), measured reachability of the taxels.
 
 Names are imported on first use, so ``selftouch.simulation.toy`` (the pure-NumPy toy body) loads
 without MuJoCo.
@@ -23,6 +23,8 @@ _EXPORTS = {
     "static_search": "reachability",
     "movement_search": "reachability",
     "taxel_classes": "reachability_table",
+    "TaskSpec": "spec",
+    "make_task": "factory",
     "TASK_VERSION": "task",
     "SelfTouchTask": "task",
     "make_nao_task": "task",

@@ -51,6 +51,7 @@ from selftouch.robot.description import RobotDescription
 from selftouch.robot.nao import DEFAULT_MOTOR_NOISE, NAO
 from selftouch.simulation.contacts import ContactReader, Mode, ReachOutcome, SkinContact
 from selftouch.simulation.model import Collisions, ModelOptions, build_model
+from selftouch.simulation.spec import COLLISIONS, MODES, NOISE, RESOLUTIONS, TaskSpec
 from selftouch.skin.layout import Resolution, SkinPart, build_skin_part
 from selftouch.validation import (
     Anything,
@@ -84,9 +85,7 @@ _NON_NEGATIVE = Interval(float, 0.0, None)
 class BodyConfig:
     """Options of the simulated body (bad values raise ``ParameterError`` naming the field)."""
 
-    resolution: Resolution = param(
-        "low", constraint=Options(("low", "high")), doc="Skin resolution."
-    )
+    resolution: Resolution = param("low", constraint=Options(RESOLUTIONS), doc="Skin resolution.")
     """Skin resolution: ``"low"`` (one sensor per module) or ``"high"`` (10 per module)."""
     skin_parts: tuple[str, ...] = param(
         NAO.part_names, constraint=Sequence_(Anything(str)), doc="Parts whose skin senses."
@@ -98,20 +97,18 @@ class BodyConfig:
         doc="Limbs that move.",
     )
     """Which limbs move (the robot's limb names); the rest is rigid at 0."""
-    mode: Mode = param("physical", constraint=Options(("fast", "physical")), doc="Motion mode.")
+    mode: Mode = param("physical", constraint=Options(MODES), doc="Motion mode.")
     """Default motion mode: ``"physical"`` (the original protocol) or ``"fast"`` (kinematic)."""
     collisions: Collisions = param(
-        "hand", constraint=Options(("hand", "all")), doc="Which geoms collide."
+        "hand", constraint=Options(COLLISIONS), doc="Which geoms collide."
     )
     """``"hand"`` (the original's rule: only the hands collide with other body parts) or ``"all"``
     (the upper arms and forearms too)."""
     motor_noise: float = param(
-        DEFAULT_MOTOR_NOISE, constraint=_NON_NEGATIVE, doc="Std (rad) of the execution noise."
+        DEFAULT_MOTOR_NOISE, constraint=NOISE, doc="Std (rad) of the execution noise."
     )
     """Std (rad) of the Gaussian noise added to every actuated joint's target, per movement."""
-    start_jitter: float = param(
-        0.0, constraint=_NON_NEGATIVE, doc="Std (rad) of the start-posture noise."
-    )
+    start_jitter: float = param(0.0, constraint=NOISE, doc="Std (rad) of the start-posture noise.")
     """Std (rad) of the Gaussian noise added to every actuated joint's start posture."""
     timestep: float = param(0.005, constraint=_POSITIVE, doc="Physics step (s).")
     """Physics step in s (physical mode)."""
@@ -141,6 +138,26 @@ class BodyConfig:
             constraint = f.metadata["constraint"]
             if isinstance(constraint, Interval) and constraint.kind is float:
                 object.__setattr__(self, f.name, float(getattr(self, f.name)))
+
+    @classmethod
+    def for_task(cls, spec: TaskSpec) -> BodyConfig:
+        """The Nao body of a task: its skin, movement and noise, only the limbs it needs actuated."""
+        if spec.whole_body:
+            limbs: tuple[str, ...] = ("right", "left", "head")
+        elif spec.part == "head":
+            limbs = (spec.hand, "head")
+        elif spec.part.endswith("_wrist"):  # the other arm holds its wrist out
+            limbs = ("right", "left")
+        else:
+            limbs = (spec.hand,)
+        return cls(
+            resolution=spec.resolution,
+            actuated=limbs,
+            mode=spec.mode,
+            collisions=spec.collisions,
+            motor_noise=spec.motor_noise,
+            start_jitter=spec.start_jitter,
+        )
 
 
 def check_rng(rng: object, owner: str) -> np.random.Generator | None:

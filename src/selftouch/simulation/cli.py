@@ -236,19 +236,20 @@ def parse_posture(text: str, home: np.ndarray, names: tuple[str, ...]) -> np.nda
 def _task(args: argparse.Namespace):  # noqa: ANN202 - SelfTouchTask, imported lazily
     import numpy as np
 
-    from selftouch.simulation.task import Hand, make_nao_task
+    from selftouch.simulation.factory import make_task
+    from selftouch.simulation.spec import single_part_spec
 
-    hand: Hand = args.hand or ("left" if args.part == "r_wrist" else "right")
-    return make_nao_task(
-        hand=hand,
+    spec = single_part_spec(
+        "TaskSpec",
+        hand=args.hand or ("left" if args.part == "r_wrist" else "right"),
         part=args.part,
         resolution=args.resolution,
         mode=args.mode,
         collisions=args.collisions,
         motor_noise=args.motor_noise,
         start_jitter=args.start_jitter,
-        rng=np.random.default_rng(args.seed),
     )
+    return make_task(spec, np.random.default_rng(args.seed))
 
 
 def _cmd_skin(args: argparse.Namespace) -> int:

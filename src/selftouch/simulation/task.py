@@ -18,7 +18,6 @@ import numpy as np
 from selftouch.interface import ActionSpace, Metric, ObservationSpace, Touch
 from selftouch.robot.nao import (
     ARM_JOINTS,
-    DEFAULT_MOTOR_NOISE,
     DEFAULT_PROJECTION,
     HEAD_JOINTS,
     HOME_POSTURES,
@@ -30,15 +29,15 @@ from selftouch.simulation.body import (
     BODY_VERSION,
     Body,
     BodyConfig,
-    Collisions,
     Mode,
     ReachOutcome,
     check_rng,
 )
+from selftouch.simulation.spec import TaskSpec, single_part_spec
 from selftouch.skin.graph import farthest_point_subset, graph_distances, neighbour_graph
-from selftouch.skin.layout import Resolution, SkinPart
+from selftouch.skin.layout import SkinPart
 from selftouch.skin.projection import ProjectionConfig, goal_bounds, project
-from selftouch.validation import Constraint, Interval, Options, ParameterError
+from selftouch.validation import Constraint, Interval, ParameterError
 
 __all__ = [
     "SelfTouchTask",
@@ -56,10 +55,6 @@ HAND_ROLES: frozenset[str] = frozenset({"tip", "pen", "hand", "casing", "skin"})
 #: Version of the task's behaviour (body, projections, touch rule); saved with every result.
 TASK_VERSION = f"{BODY_VERSION}/task-1"
 _MIRRORED = {"ShoulderRoll", "ElbowYaw", "ElbowRoll", "WristYaw", "HeadYaw"}
-_HANDS = Options(tuple(ARM_JOINTS))
-_PARTS = Options(NAO.part_names)
-_MODES = Options(("fast", "physical"))
-_METRICS = Options(("euclidean", "graph"))
 _PADDING = Interval(float, 0.0, None)
 
 
@@ -173,16 +168,21 @@ class SelfTouchTask:
             raise ParameterError(
                 f"The 'body' parameter of {owner} must be a Body. Got {body!r} instead."
             )
-        _check(owner, "hand", hand, _HANDS)
-        _check(owner, "part", part, _PARTS)
-        _check(owner, "mode", mode, _MODES)
-        _check(owner, "metric", metric, _METRICS)
-        _check(owner, "goal_padding", goal_padding, _PADDING)
-        if part == f"{hand[0]}_wrist":
-            raise ParameterError(
-                f"The 'part' parameter of {owner} cannot be {part!r} with hand {hand!r}: "
-                f"the {hand} hand cannot touch its own wrist."
-            )
+        config = body.config
+        #: the task this is (the body's skin, movement and noise; the given hand, part, spaces)
+        self.spec = single_part_spec(
+            owner,
+            hand=hand,
+            part=part,
+            mode=mode,
+            projection=projection,
+            metric=metric,
+            goal_padding=goal_padding,
+            resolution=config.resolution,
+            collisions=config.collisions,
+            motor_noise=config.motor_noise,
+            start_jitter=config.start_jitter,
+        )
         names = ARM_JOINTS[hand] + (HEAD_JOINTS if part == "head" else ())
         missing = [n for n in names if n not in body.joint_names]
         if missing:
@@ -213,6 +213,21 @@ class SelfTouchTask:
         self._start = np.zeros(body.n_joints)
         self._start[[body.joint_names.index(n) for n in passive]] = _home_for(hand, part, passive)
         self._limb = f"{hand[0]}_arm"
+
+    @classmethod
+    def from_spec(cls, spec: TaskSpec, *, rng: np.random.Generator | None = None) -> SelfTouchTask:
+        """The task of ``spec`` (one Nao hand and part) on a freshly built body."""
+        body = Body(BodyConfig.for_task(spec))
+        return cls(
+            body,
+            hand=spec.hand,
+            part=spec.part,
+            mode=spec.mode,
+            projection=spec.projection,
+            metric=spec.metric,
+            goal_padding=spec.goal_padding,
+            rng=rng,
+        )
 
     def with_rng(self, rng: np.random.Generator) -> SelfTouchTask:
         """A view of this task (same body and spaces) whose movements draw noise from ``rng``."""
@@ -264,57 +279,11 @@ class SelfTouchTask:
         return [self.execute(q) for q in qs]
 
 
-def make_nao_task(
-    *,
-    hand: Hand = "right",
-    part: str = "torso",
-    resolution: Resolution = "low",
-    mode: Mode = "physical",
-    projection: str | None = None,
-    metric: Metric = "euclidean",
-    goal_padding: float = 1.0,
-    collisions: Collisions = "hand",
-    motor_noise: float = DEFAULT_MOTOR_NOISE,
-    start_jitter: float = 0.0,
-    rng: np.random.Generator | None = None,
-) -> SelfTouchTask:
-    """A ready self-touch task on a freshly built Nao body (only the needed limbs actuated)."""
-    owner = "make_nao_task"
-    _check(owner, "hand", hand, _HANDS)
-    _check(owner, "part", part, _PARTS)
-    _check(owner, "resolution", resolution, Options(("low", "high")))
-    _check(owner, "mode", mode, _MODES)
-    _check(owner, "metric", metric, _METRICS)
-    _check(owner, "goal_padding", goal_padding, _PADDING)
-    _check(owner, "collisions", collisions, Options(("hand", "all")))
-    _check(owner, "motor_noise", motor_noise, Interval(float, 0.0, None))
-    _check(owner, "start_jitter", start_jitter, Interval(float, 0.0, None))
-    check_rng(rng, owner)
-    if part == f"{hand[0]}_wrist":
-        raise ParameterError(
-            f"The 'part' parameter of {owner} cannot be {part!r} with hand {hand!r}: "
-            f"the {hand} hand cannot touch its own wrist."
-        )
-    limbs: tuple[str, ...] = (hand, "head") if part == "head" else (hand,)
-    if part.endswith("_wrist"):  # the other arm holds its wrist out
-        limbs = ("right", "left")
-    body = Body(
-        BodyConfig(
-            resolution=resolution,
-            actuated=limbs,
-            mode=mode,
-            collisions=collisions,
-            motor_noise=motor_noise,
-            start_jitter=start_jitter,
-        )
-    )
-    return SelfTouchTask(
-        body,
-        hand=hand,
-        part=part,
-        mode=mode,
-        projection=projection,
-        metric=metric,
-        goal_padding=goal_padding,
-        rng=rng,
-    )
+def make_nao_task(*, rng: np.random.Generator | None = None, **fields: Any) -> SelfTouchTask:
+    """``make_task(TaskSpec(**fields), rng)`` for one Nao hand and part (a fresh Nao body).
+
+    ``fields`` are :class:`~selftouch.simulation.spec.TaskSpec`'s (``hand``, ``part``,
+    ``resolution``, ``mode``, ``motor_noise``, ...); a bad value names ``make_nao_task``.
+    """
+    check_rng(rng, "make_nao_task")
+    return SelfTouchTask.from_spec(single_part_spec("make_nao_task", **fields), rng=rng)

@@ -24,7 +24,8 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from selftouch.interface import ActionSpace, ObservationSpace, Touch
-from selftouch.validation import Interval, Sequence_, param, validate_fields
+from selftouch.simulation.spec import NOISE
+from selftouch.validation import Interval, ParameterError, Sequence_, param, validate_fields
 
 __all__ = ["ToyArmConfig", "ToyArm", "TOY_VERSION"]
 
@@ -93,8 +94,6 @@ class ToyArmConfig:
             return cls(rows=5, taxel_spacing=0.01, touch_radius=0.00475, padding=padding)
         if resolution == "low":
             return cls(padding=padding)
-        from selftouch.validation import ParameterError
-
         raise ParameterError(
             f"The 'resolution' parameter of ToyArmConfig.for_resolution must be one of "
             f"['low', 'high']. Got {resolution!r} instead."
@@ -124,11 +123,9 @@ class ToyArm:
         motor_noise: float = 0.0,
         rng: np.random.Generator | None = None,
     ) -> None:
-        from selftouch.validation import ParameterError
-
-        if not (isinstance(motor_noise, int | float) and 0.0 <= motor_noise <= 0.5):
+        if not NOISE.check(motor_noise):
             raise ParameterError(
-                f"The 'motor_noise' parameter of ToyArm must be a float in the range [0.0, 0.5]. "
+                f"The 'motor_noise' parameter of ToyArm must be {NOISE.describe()}. "
                 f"Got {motor_noise!r} instead."
             )
         if motor_noise > 0 and not isinstance(rng, np.random.Generator):

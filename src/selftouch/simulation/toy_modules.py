@@ -21,6 +21,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from selftouch.interface import ActionSpace, ObservationSpace, Touch
+from selftouch.simulation.spec import NOISE
 from selftouch.simulation.toy import ToyArm, ToyArmConfig
 from selftouch.validation import ParameterError
 
@@ -64,10 +65,10 @@ class ToyModularBody:
                 f"The 'hands' parameter of ToyModularBody must be a tuple of distinct names. "
                 f"Got {hands!r} instead."
             )
-        if not (isinstance(motor_noise, int | float) and 0.0 <= motor_noise <= 0.5):
+        if not NOISE.check(motor_noise):
             raise ParameterError(
-                f"The 'motor_noise' parameter of ToyModularBody must be a float in the range "
-                f"[0.0, 0.5]. Got {motor_noise!r} instead."
+                f"The 'motor_noise' parameter of ToyModularBody must be {NOISE.describe()}. "
+                f"Got {motor_noise!r} instead."
             )
         if motor_noise > 0 and not isinstance(rng, np.random.Generator):
             raise ParameterError(

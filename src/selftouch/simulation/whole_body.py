@@ -25,15 +25,15 @@ projection for the resolution), with its test taxels. It implements
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import cast
+from typing import Any, cast
 
 import numpy as np
 
 from selftouch.interface import ActionSpace, Metric, ObservationSpace, Touch
-from selftouch.robot.nao import ARM_JOINTS, DEFAULT_MOTOR_NOISE, HEAD_JOINTS, NAO
-from selftouch.simulation.body import BODY_VERSION, Body, BodyConfig, Collisions, Mode, ReachOutcome
+from selftouch.robot.nao import ARM_JOINTS, HEAD_JOINTS, NAO
+from selftouch.simulation.body import BODY_VERSION, Body, BodyConfig, Mode, ReachOutcome
+from selftouch.simulation.spec import WHOLE_BODY, TaskSpec
 from selftouch.simulation.task import HAND_ROLES, Hand, _home_for, observation_space
-from selftouch.skin.layout import Resolution
 from selftouch.validation import ParameterError
 
 __all__ = ["WholeBodyTask", "make_whole_body_task", "WHOLE_BODY_VERSION", "HANDS", "own_wrist"]
@@ -164,6 +164,29 @@ class WholeBodyTask:
         return self._spaces[part]
 
     # ------------------------------------------------------------------ movements
+    @classmethod
+    def from_spec(
+        cls,
+        spec: TaskSpec,
+        *,
+        hands: tuple[str, ...] = HANDS,
+        metric: Metric = "euclidean",
+        goal_padding: float = 1.0,
+        rng: np.random.Generator | None = None,
+    ) -> WholeBodyTask:
+        """The whole-body task of ``spec`` on a freshly built body (``spec``'s own metric and
+        goal padding are not used: a whole-body experiment has always had the defaults)."""
+        body = Body(BodyConfig.for_task(spec))
+        return cls(
+            body,
+            hands=hands,
+            neck=spec.neck,
+            mode=spec.mode,
+            metric=metric,
+            goal_padding=goal_padding,
+            rng=rng,
+        )
+
     def with_rng(self, rng: np.random.Generator) -> WholeBodyTask:
         """The same task drawing the body's execution noise from ``rng`` (shares the body)."""
         view = object.__new__(WholeBodyTask)
@@ -213,28 +236,19 @@ class WholeBodyTask:
 
 def make_whole_body_task(
     *,
-    resolution: Resolution = "low",
-    mode: Mode = "physical",
-    collisions: Collisions = "hand",
-    motor_noise: float = DEFAULT_MOTOR_NOISE,
-    start_jitter: float = 0.0,
-    neck: bool = True,
     hands: tuple[str, ...] = HANDS,
     metric: Metric = "euclidean",
     goal_padding: float = 1.0,
     rng: np.random.Generator | None = None,
+    **fields: Any,
 ) -> WholeBodyTask:
-    """A whole-body task on a freshly built Nao body (both arms and the head actuated)."""
-    body = Body(
-        BodyConfig(
-            resolution=resolution,
-            actuated=("right", "left", "head"),
-            mode=mode,
-            collisions=collisions,
-            motor_noise=motor_noise,
-            start_jitter=start_jitter,
-        )
-    )
-    return WholeBodyTask(
-        body, hands=hands, neck=neck, mode=mode, metric=metric, goal_padding=goal_padding, rng=rng
+    """A whole-body task on a freshly built Nao body (both arms and the head actuated).
+
+    ``fields`` are :class:`~selftouch.simulation.spec.TaskSpec`'s (``resolution``, ``mode``,
+    ``collisions``, ``motor_noise``, ``start_jitter``, ``neck``); a bad value names
+    ``make_whole_body_task``.
+    """
+    spec = TaskSpec.build("make_whole_body_task", **{"part": WHOLE_BODY, **fields})
+    return WholeBodyTask.from_spec(
+        spec, hands=hands, metric=metric, goal_padding=goal_padding, rng=rng
     )

@@ -1,0 +1,86 @@
+"""The options of :class:`~selftouch.gym.env.SelfTouchEnv`: the env's own, checked here, and its task's
+(a :class:`~selftouch.simulation.spec.TaskSpec`, checked there)."""
+
+from __future__ import annotations
+
+import os
+import sys
+from typing import Any
+
+from gymnasium import error as gym_error
+
+from selftouch.simulation.spec import TaskSpec, single_part_spec
+from selftouch.simulation.task import SelfTouchTask
+from selftouch.validation import Interval, Options, ParameterError
+
+__all__ = ["display_available", "task_spec", "check_env_options"]
+
+
+def display_available() -> bool:
+    """Whether an interactive window can be opened (a display on Linux; assumed elsewhere)."""
+    if not sys.platform.startswith("linux"):
+        return True
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+def _check(name: str, value: Any, constraint: Interval | Options) -> None:
+    if not constraint.check(value):
+        raise ParameterError(
+            f"The {name!r} parameter of SelfTouchEnv must be {constraint.describe()}. "
+            f"Got {value!r} instead."
+        )
+
+
+def task_spec(
+    hand: str, part: str, resolution: str, mode: str | None, options: dict[str, Any] | None
+) -> TaskSpec:
+    """The env's task: one Nao hand and part, ``task_options`` for the rest (noise, metric, ...)."""
+    values: dict[str, Any] = {**(options or {}), "hand": hand, "part": part}
+    values["resolution"] = resolution
+    if mode is not None:
+        values["mode"] = mode
+    return single_part_spec("SelfTouchEnv", **values)
+
+
+def check_env_options(init: dict[str, Any], render_modes: list[str]) -> None:
+    """Refuse a bad option of the env itself (the task's are checked by its TaskSpec)."""
+    _check("mode", init["mode"], Options((None, "fast", "physical")))
+    _check("targets", init["targets"], Options(("all", "test")))
+    _check("action", init["action"], Options(("absolute", "delta")))
+    _check("reward_type", init["reward_type"], Options(("sparse", "dense")))
+    threshold = Interval(float, 0, None, "neither", True)
+    _check("distance_threshold", init["distance_threshold"], threshold)
+    _check("max_steps", init["max_steps"], Interval(int, 1, 1000, allow_none=True))
+    if init["action"] == "absolute" and init["max_steps"] not in (None, 1):
+        raise ParameterError(
+            f"The 'max_steps' parameter of SelfTouchEnv must be 1 or None with "
+            f"action='absolute' (an episode is one movement). Got {init['max_steps']!r} instead."
+        )
+    _check("max_delta", init["max_delta"], Interval(float, 0, 10, "right"))
+    _check("observe_tip", init["observe_tip"], Options((False, True)))
+    _check("observe_taxels", init["observe_taxels"], Options((False, True)))
+    if init["render_mode"] == "human" and not display_available():
+        raise gym_error.DependencyNotInstalled(
+            "render_mode='human' opens a MuJoCo viewer window and needs a display (DISPLAY "
+            "is not set); on a machine without a screen use render_mode='rgb_array'."
+        )
+    _check("render_mode", init["render_mode"], Options((None, *render_modes)))
+    _check("width", init["width"], Interval(int, 1, 1600))
+    _check("height", init["height"], Interval(int, 1, 1200))
+    _check("legend", init["legend"], Options((False, True)))
+    if init["legend"] and init["height"] < 120:
+        raise ParameterError(
+            f"The 'height' parameter of SelfTouchEnv must be at least 120 with legend=True "
+            f"(room for the legend band). Got {init['height']!r} instead."
+        )
+    task, options = init["task"], init["task_options"]
+    if task is not None and not isinstance(task, SelfTouchTask):
+        raise ParameterError(
+            f"The 'task' parameter of SelfTouchEnv must be a SelfTouchTask or None. "
+            f"Got {type(task).__name__} instead."
+        )
+    if options is not None and not isinstance(options, dict):
+        raise ParameterError(
+            f"The 'task_options' parameter of SelfTouchEnv must be a dict or None. "
+            f"Got {type(options).__name__} instead."
+        )
