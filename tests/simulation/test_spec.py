@@ -187,3 +187,30 @@ def test_whole_body_config_holds_a_whole_body_task():
         WholeBodyConfig(part="torso")
     exp = ExperimentConfig(body="toy", part="whole-body", strategy="amb-dgb", motor_noise=0)
     assert exp.whole_body_config().task is exp.task
+
+
+def test_the_gym_env_and_the_body_are_built_from_a_spec():
+    from selftouch.gym import SelfTouchEnv
+    from selftouch.simulation.body import BodyConfig
+
+    env = SelfTouchEnv(
+        part="head", mode="fast", task_options={"motor_noise": 0.0, "metric": "graph"}
+    )
+    spec = TaskSpec(part="head", mode="fast", motor_noise=0.0, metric="graph")
+    assert env.task_spec == env.task.spec == spec
+    assert env.task.body.config == BodyConfig.for_task(spec)
+    assert env.task.observation_space.metric == "graph"
+    env.close()
+    limbs = {
+        "head": ("right", "head"),
+        "torso": ("right",),
+        "l_wrist": ("right", "left"),
+        "whole-body": ("right", "left", "head"),
+    }
+    for part, actuated in limbs.items():
+        assert BodyConfig.for_task(TaskSpec(part=part)).actuated == actuated
+    with pytest.raises(
+        ParameterError,
+        match=re.escape("The 'motor_noise' parameter of SelfTouchEnv must be a float in the range"),
+    ):
+        SelfTouchEnv(task_options={"motor_noise": 0.6})
