@@ -214,3 +214,29 @@ def test_the_gym_env_and_the_body_are_built_from_a_spec():
         match=re.escape("The 'motor_noise' parameter of SelfTouchEnv must be a float in the range"),
     ):
         SelfTouchEnv(task_options={"motor_noise": 0.6})
+
+
+def test_the_gym_env_takes_a_whole_spec():
+    import pickle
+
+    from selftouch.gym import SelfTouchEnv
+
+    spec = TaskSpec(hand="left", part="head", mode="fast", motor_noise=0.0)
+    env = SelfTouchEnv(task_spec=spec, action="absolute")
+    assert env.task_spec == spec and env.task.hand == "left" and env.task.mode == "fast"
+    assert pickle.loads(pickle.dumps(env)).task_spec == spec
+    env.close()
+    for kwargs, message in (
+        ({"hand": "left"}, "The 'hand' parameter of SelfTouchEnv must be 'right' with a task_spec"),
+        ({"task_options": {"motor_noise": 0.0}}, "The 'task_options' parameter of SelfTouchEnv"),
+    ):
+        with pytest.raises(ParameterError, match=re.escape(message)):
+            SelfTouchEnv(task_spec=spec, **kwargs)
+    with pytest.raises(
+        ParameterError, match=re.escape("The 'part' parameter of SelfTouchEnv must")
+    ):
+        SelfTouchEnv(task_spec=TaskSpec(part="whole-body"))
+    with pytest.raises(
+        ParameterError, match="'task_spec' parameter of SelfTouchEnv must be a Task"
+    ):
+        SelfTouchEnv(task_spec={"part": "head"})

@@ -38,7 +38,7 @@ from gymnasium import logger, spaces
 
 from selftouch.gym.goal import GOAL_DIM, TIP_BOUND, GoalRule
 from selftouch.gym.kinematics import PenTip
-from selftouch.gym.options import check_env_options, display_available, task_spec
+from selftouch.gym.options import build_task_spec, check_env_options, display_available
 from selftouch.gym.registration import DEFAULT_MAX_STEPS
 from selftouch.simulation.body import ReachOutcome
 from selftouch.simulation.spec import TaskSpec
@@ -92,8 +92,9 @@ class SelfTouchEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         task: a ready task to wrap (shared, e.g. by a vector env) instead of building one; its
             hand, part, resolution and mode then replace those arguments.
         task_options: further fields of the env's
-            :class:`~selftouch.simulation.spec.TaskSpec` (e.g. ``motor_noise``); the built task's
-            spec is :attr:`task_spec`.
+            :class:`~selftouch.simulation.spec.TaskSpec` (e.g. ``motor_noise``).
+        task_spec: the whole task instead of ``hand``, ``part``, ``resolution``, ``mode`` and
+            ``task_options`` (one Nao hand and part). The env's task is :attr:`task_spec`.
     """
 
     metadata = {  # "human" only where a window can open (so check_env passes on a server)
@@ -123,11 +124,12 @@ class SelfTouchEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         legend: bool = False,
         task: SelfTouchTask | None = None,
         task_options: dict[str, Any] | None = None,
+        task_spec: TaskSpec | None = None,
     ) -> None:
         init = {k: v for k, v in locals().items() if k not in ("self", "__class__")}
         check_env_options(init, self.metadata["render_modes"])
         if task is None:
-            task = SelfTouchTask.from_spec(task_spec(hand, part, resolution, mode, task_options))
+            task = SelfTouchTask.from_spec(build_task_spec(init))
         #: the options this env was built from (pickling rebuilds the MuJoCo task from them)
         self._init = {**init, "task": None, "task_options": dict(task_options or {})}
         self._shared_task = init["task"] is not None

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import sys
 from typing import Any
@@ -13,7 +14,7 @@ from selftouch.simulation.spec import TaskSpec, single_part_spec
 from selftouch.simulation.task import SelfTouchTask
 from selftouch.validation import Interval, Options, ParameterError
 
-__all__ = ["display_available", "task_spec", "check_env_options"]
+__all__ = ["display_available", "build_task_spec", "check_env_options", "TASK_ARGUMENTS"]
 
 
 def display_available() -> bool:
@@ -31,15 +32,32 @@ def _check(name: str, value: Any, constraint: Interval | Options) -> None:
         )
 
 
-def task_spec(
-    hand: str, part: str, resolution: str, mode: str | None, options: dict[str, Any] | None
-) -> TaskSpec:
-    """The env's task: one Nao hand and part, ``task_options`` for the rest (noise, metric, ...)."""
-    values: dict[str, Any] = {**(options or {}), "hand": hand, "part": part}
-    values["resolution"] = resolution
-    if mode is not None:
-        values["mode"] = mode
-    return single_part_spec("SelfTouchEnv", **values)
+#: The env's task arguments and their defaults (``task_spec`` replaces them all).
+TASK_ARGUMENTS = {"hand": "right", "part": "torso", "resolution": "low", "mode": None}
+
+
+def build_task_spec(init: dict[str, Any]) -> TaskSpec:
+    """The env's task: ``task_spec``, or one Nao hand and part with ``task_options`` for the rest."""
+    spec = init.get("task_spec")
+    if spec is None:
+        values: dict[str, Any] = {**(init.get("task_options") or {})}
+        for name, default in TASK_ARGUMENTS.items():
+            value = init.get(name, default)
+            if name != "mode" or value is not None:  # mode None: the task's default
+                values[name] = value
+        return single_part_spec("SelfTouchEnv", **values)
+    if not isinstance(spec, TaskSpec):
+        raise ParameterError(
+            f"The 'task_spec' parameter of SelfTouchEnv must be a TaskSpec or None. "
+            f"Got {type(spec).__name__} instead."
+        )
+    for name, default in {**TASK_ARGUMENTS, "task_options": None}.items():
+        if init.get(name, default) not in (default, {}):
+            raise ParameterError(
+                f"The {name!r} parameter of SelfTouchEnv must be {default!r} with a task_spec (the "
+                f"spec holds the whole task). Got {init[name]!r} instead."
+            )
+    return single_part_spec("SelfTouchEnv", **dataclasses.asdict(spec))
 
 
 def check_env_options(init: dict[str, Any], render_modes: list[str]) -> None:

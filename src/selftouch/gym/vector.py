@@ -7,7 +7,7 @@ from typing import Any
 from gymnasium.vector import AutoresetMode, SyncVectorEnv
 
 from selftouch.gym.env import SelfTouchEnv
-from selftouch.gym.options import task_spec
+from selftouch.gym.options import build_task_spec
 from selftouch.simulation.task import SelfTouchTask
 
 __all__ = ["SelfTouchVectorEnv"]
@@ -45,18 +45,12 @@ class SelfTouchVectorEnv(SyncVectorEnv):
         if max_episode_steps is not None and kwargs.get("action", "delta") == "delta":
             kwargs.setdefault("max_steps", max_episode_steps)
         SelfTouchEnv(**kwargs).close()  # validate the options (clear errors) before building
-        spec = task_spec(
-            kwargs.get("hand", "right"),
-            kwargs.get("part", "torso"),
-            kwargs.get("resolution", "low"),
-            kwargs.get("mode"),
-            kwargs.get("task_options"),
-        )
+        spec = build_task_spec(kwargs)
         self.task = SelfTouchTask.from_spec(spec)
         env_kwargs = {
             k: v
             for k, v in kwargs.items()
-            if k not in ("hand", "part", "resolution", "mode", "task_options")
+            if k not in ("hand", "part", "resolution", "mode", "task_options", "task_spec")
         }
         super().__init__(
             [lambda: SelfTouchEnv(task=self.task, **env_kwargs) for _ in range(num_envs)],
