@@ -35,6 +35,7 @@ __all__ = [
     "flat",
     "flat_fields",
     "flat_init",
+    "build_named",
     "Forward",
 ]
 
@@ -230,7 +231,7 @@ def flat_init(instance: Any, values: Mapping[str, Any]) -> None:
                 value = factory()
             if given:
                 base = {g: getattr(value, g) for g in own}
-                value = _named(kind, {**base, **given}, cls.__name__)
+                value = build_named(kind, {**base, **given}, cls.__name__)
         elif f.name in values:
             value = values.pop(f.name)
         elif f.default is not dataclasses.MISSING:
@@ -245,8 +246,8 @@ def flat_init(instance: Any, values: Mapping[str, Any]) -> None:
         raise TypeError(f"{cls.__name__}.__init__() got an unexpected keyword argument {name!r}")
 
 
-def _named(kind: type[T], values: Mapping[str, Any], owner: str) -> T:
-    """``kind(**values)``, its ``ParameterError`` naming ``owner`` (the config the user built)."""
+def build_named(kind: type[T], values: Mapping[str, Any], owner: str) -> T:
+    """``kind(**values)``, its ``ParameterError`` naming ``owner`` (what the user built or called)."""
     try:
         return kind(**values)
     except ParameterError as error:

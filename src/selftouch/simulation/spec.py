@@ -20,7 +20,14 @@ from typing import Any, Final, Literal
 
 from selftouch.robot.nao import DEFAULT_MOTOR_NOISE, NAO
 from selftouch.robot.nao import PROJECTIONS as NAO_PROJECTIONS
-from selftouch.validation import Interval, Options, ParameterError, param, validate_fields
+from selftouch.validation import (
+    Interval,
+    Options,
+    ParameterError,
+    build_named,
+    param,
+    validate_fields,
+)
 
 __all__ = [
     "TaskSpec",
@@ -171,10 +178,7 @@ class TaskSpec:
         for key in values:
             if key not in names:
                 raise TypeError(f"{owner}() got an unexpected keyword argument {key!r}")
-        try:
-            return cls(**values)
-        except ParameterError as error:
-            raise ParameterError(str(error).replace(" of TaskSpec ", f" of {owner} ", 1)) from None
+        return build_named(cls, values, owner)
 
     def replace(self, owner: str = "TaskSpec", **changes: Any) -> TaskSpec:
         """This spec with ``changes`` (validated; a bad value names ``owner``)."""
