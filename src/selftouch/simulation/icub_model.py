@@ -17,8 +17,9 @@ Collision geometry, chosen so that the skin is the outer surface where there is 
   collide.
 
 Collision filtering is the Nao's (``simulation.model.collision_bits``) with the arms ``r_arm`` and
-``l_arm``; a hand group is every geom of the hand link. Position servos drive the actuated joints;
-their gains (:data:`SERVO_KP`) are a placeholder, untuned: physical mode is not wired yet.
+``l_arm``; a hand group is every geom of the hand link. Position servos drive the actuated joints
+with the gains of :data:`SERVO_GAINS` (tuned and measured:
+``benchmarks/icub_gains.py``, docs/icub.md).
 """
 
 from __future__ import annotations
@@ -44,7 +45,8 @@ __all__ = [
     "build_icub_spec",
     "build_icub_model",
     "BACKING_DEPTH",
-    "SERVO_KP",
+    "SERVO_GAINS",
+    "servo_gains",
     "WORLD_YAW",
     "tip_site_name",
     "backing_geom_name",
@@ -53,8 +55,36 @@ __all__ = [
 
 #: Depth of a skinned link's backing behind the taxel plane (m): 1 mm behind the module prisms.
 BACKING_DEPTH: float = MODULE_THICKNESS + 0.001
-#: Position-servo stiffness of every actuated joint (N m / rad): a placeholder, not tuned.
-SERVO_KP: float = 20.0
+#: Position-servo gains per joint (the side's ``r_``/``l_`` prefix dropped): stiffness kp
+#: (N m/rad) and damping kv (N m s/rad). The rule: kp holds the joint within 0.005 rad of its
+#: target (half the motor noise) against its largest gravity torque over the joint limits
+#: (300 random postures, torso free), and kv gives a damping ratio of 2 at the joint's largest
+#: joint-space inertia (armature included): critical damping lets the light wrist overshoot by up
+#: to 100 % under the shoulder's step, ratio 2 keeps every joint under 5 %. No torque limits (as
+#: the Nao's). Measured by ``benchmarks/icub_gains.py`` (docs/icub.md).
+SERVO_GAINS: dict[str, tuple[float, float]] = {
+    "torso_pitch": (5800.0, 330.0),
+    "torso_roll": (2700.0, 215.0),
+    "torso_yaw": (1000.0, 100.0),
+    "shoulder_pitch": (800.0, 46.0),
+    "shoulder_roll": (820.0, 45.0),
+    "shoulder_yaw": (270.0, 17.5),
+    "elbow": (220.0, 14.0),
+    "wrist_prosup": (30.0, 3.9),
+    "wrist_pitch": (34.0, 4.1),
+    "wrist_yaw": (34.0, 3.4),
+    "neck_pitch": (310.0, 16.0),
+    "neck_roll": (230.0, 12.0),
+    "neck_yaw": (22.0, 2.4),
+}
+
+
+def servo_gains(joint: str) -> tuple[float, float]:
+    """``(kp, kv)`` of an actuated joint's position servo (:data:`SERVO_GAINS`)."""
+    key = joint[2:] if joint[:2] in ("r_", "l_") else joint
+    return SERVO_GAINS[key]
+
+
 #: ``root_link``'s yaw in the world (rad): the iCub faces the world's +x.
 WORLD_YAW: float = np.pi
 #: The arms, as collision groups.
@@ -199,7 +229,8 @@ def build_icub_spec(
             trntype=mujoco.mjtTrn.mjTRN_JOINT,
             ctrlrange=[joint.low, joint.high],
         )
-        actuator.set_to_position(kp=SERVO_KP, kv=2.0 * np.sqrt(SERVO_KP * options.armature))
+        kp, kv = servo_gains(name)
+        actuator.set_to_position(kp=kp, kv=max(kv, 2.0 * np.sqrt(kp * options.armature)))
     return spec
 
 

@@ -376,4 +376,3 @@ def make_icub_task(  # noqa: PLR0913 - the Nao task's arguments
     return IcubSelfTouchTask(
         body, part=part, mode=mode, metric=metric, goal_padding=goal_padding, rng=rng
     )
-
