@@ -17,7 +17,8 @@ are the Nao's, unchanged:
 Tasks (:data:`ICUB_TASK_PARTS`): ``torso`` (the right hand on the chest) and ``forearm`` (the
 right hand on the left forearm, the left arm held still at its home posture, as the Nao's other
 arm holds its wrist out). The action space is the right arm's 7 joints (URDF limits); the home
-posture is ``robot.icub.HOME_POSTURES``' (the hand touches the part there). The start posture is
+posture is ``robot.icub.HOME_POSTURES``' (the hand touches the part there; on the forearm
+:data:`TASK_HOME` presses it 1.5 mm deeper, so that it touches in physical mode too). The start posture is
 q = 0 clipped to the limits (the arms hang down; the elbow at its 15-degree limit).
 
 The touch rule is the Nao's (``simulation.contacts``): a contact of the hand activates the pads
@@ -75,6 +76,7 @@ __all__ = [
     "ICUB_TASK_PARTS",
     "HAND_CONTACT_RADIUS",
     "ICUB_TASK_REVISION",
+    "TASK_HOME",
     "IcubBodyConfig",
     "IcubSimBody",
     "IcubContactReader",
@@ -88,6 +90,19 @@ __all__ = [
 ICUB_TASK_PARTS: dict[str, str] = {"torso": "torso", "forearm": "l_forearm"}
 #: Curvature radius (m) given to the hand's hull by the touch rule (module docstring).
 HAND_CONTACT_RADIUS: float = 0.010
+#: The right arm's home posture (rad) per task part where it differs from ``HOME_POSTURES``: on
+#: the forearm the plain home leaves the hand 0.1 mm off the skin once the servos hold the arms
+#: against gravity, so the task's home presses the hand 1.5 mm into the module of taxel 33 (found
+#: by Newton steps on the hand-module distance from the plain home; it touches taxel 33).
+TASK_HOME: dict[str, dict[str, float]] = {
+    "forearm": dict(
+        zip(
+            ARM_JOINTS["right"],
+            (-0.6268, 0.2934, 0.878, 1.3025, 0.3333, -0.0465, 0.1227),
+            strict=True,
+        )
+    )
+}
 #: Revision of the iCub task's behaviour (body, gains, touch rule); part of :func:`icub_task_version`.
 ICUB_TASK_REVISION: str = "icub-task-1"
 
@@ -238,7 +253,7 @@ class IcubSimBody(Body):
         """``(n_joints,)`` the home posture for an iCub task part (other joints at 0, clipped)."""
         if part not in ICUB_TASK_PARTS:
             raise KeyError(f"No home posture for part {part!r}. Available: torso, forearm")
-        posture = HOME_POSTURES[ICUB_TASK_PARTS[part]]
+        posture = {**HOME_POSTURES[ICUB_TASK_PARTS[part]], **TASK_HOME.get(part, {})}
         q = np.array([posture.get(n, 0.0) for n in self.joint_names])
         return np.clip(q, self.low, self.high)
 

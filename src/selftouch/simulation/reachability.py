@@ -79,16 +79,17 @@ class _StaticTouch:
         for gid, info in contacts.module_of_geom.items():
             self.target_mask[gid] = info.part == task.part
         tips = [g for g in range(model.ngeom) if self.limb_mask[g] and contacts.role[g] == "tip"]
-        if len(tips) != 1:
-            raise ValueError(f"The acting limb {limb!r} needs exactly one pen tip geom.")
-        tip = tips[0]
-        # effectors: (body id, point in that body's frame, goal offset along the taxel normal)
+        if len(tips) > 1:
+            raise ValueError(f"The acting limb {limb!r} needs at most one pen tip geom.")
+        # effectors: (body id, point in that body's frame, goal offset along the taxel normal);
+        # none for a hand without a pen (the iCub's): the search then only samples postures
         self.effectors: list[tuple[int, np.ndarray, float]] = [
             (
                 int(model.geom_bodyid[tip]),
                 model.geom_pos[tip].copy(),
                 float(model.geom_size[tip, 0]) - _PRESS,
             )
+            for tip in tips
         ]
         skin = body.skin[task.part]
         self.link = model.body(skin.link).id
@@ -250,7 +251,8 @@ def static_search(
     the postures that touched; then, for each taxel not found, inverse kinematics puts the pen
     tip onto it, from the ``n_starts`` samples where the tip is nearest (for every taxel the pen
     was not found on). ``max_depth`` (m) is the deepest any geom of the acting arm may sink into
-    the body; ``tolerance`` (m) the largest distance of an IK solution from its goal.
+    the body; ``tolerance`` (m) the largest distance of an IK solution from its goal. A hand
+    without a pen tip geom (the iCub's) gets the sampling and refinement only.
     """
     task = _check_task(owner, task)
     if not isinstance(rng, np.random.Generator):
@@ -298,6 +300,8 @@ def static_search(
             break
         seeds = np.array(touching)[rng.integers(0, len(touching), size=half)]
         test(np.clip(seeds + rng.normal(0.0, 0.15, size=seeds.shape), space.low, space.high))
+    if not static.effectors:  # no pen tip: no inverse kinematics
+        return by_pen, by_other
     poses = np.array([static.poses(q) for q in samples])
     for missing in np.flatnonzero(~by_pen):
         _solve(static, space, samples, poses, 0, int(missing), n_starts, tolerance, mark)

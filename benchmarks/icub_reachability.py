@@ -1,0 +1,148 @@
+"""Which taxels the iCub's right hand can touch: regenerates the shipped iCub reachability table.
+
+Usage: nice -n 19 python benchmarks/icub_reachability.py [--samples 2000] [--refine 6]
+       [--movements 6000] [--directed 4000] [--block 500] [--seed 0] [--parts torso forearm]
+       [--out FILE] [--from-table]
+
+For the iCub tasks (``simulation.icub_task.make_icub_task``: the right hand on the chest, and on
+the left forearm held at its home posture; collision rule ``hand``, motor noise 0.01 rad), every
+taxel gets a class of ``simulation.reachability_table.TAXEL_CLASSES``: ``other-link-rest`` (some
+posture held still makes the hand touch it: ``simulation.reachability.static_search``, sampling
+and refinement only, the hand having no pen for its inverse kinematics), ``movement`` (touched by
+``simulation.reachability.movement_search``'s noisy physical movements only) or ``never``. The
+table is written to ``src/selftouch/simulation/data/icub_reachability.json`` with, per block,
+the taxels first touched in it (the budget is enough when the last blocks add none). A lower
+bound: a taxel never touched may still be reachable. The LAST line is one JSON object:
+``{"torso": {"taxels", "reachable", "test_reachable", "classes"}, ..., "task_version"}``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from selftouch.simulation.icub_reachability import ICUB_TABLE_FILE, icub_setting_key
+from selftouch.simulation.icub_task import make_icub_task
+from selftouch.simulation.reachability import movement_search, static_search
+
+OUT = (
+    Path(__file__).resolve().parents[1]
+    / "src"
+    / "selftouch"
+    / "simulation"
+    / "data"
+    / ICUB_TABLE_FILE
+)
+
+
+def measure(part: str, args: argparse.Namespace) -> tuple[dict[str, Any], str]:
+    """One part's classes, saturation curve and seconds; and the task version."""
+    task = make_icub_task(part=part)
+    static_rng, movement_rng = np.random.default_rng(args.seed).spawn(2)
+    start = time.perf_counter()
+    by_pen, by_hand = static_search(
+        task, rng=static_rng, n_samples=args.samples, n_refine=args.refine
+    )
+    static_s = time.perf_counter() - start
+    counts, first = movement_search(
+        task,
+        rng=movement_rng,
+        n_movements=args.movements,
+        block=args.block,
+        directed=args.directed,
+        known=by_pen | by_hand,
+    )
+    blocks = -(-(args.movements + args.directed) // args.block)
+    at_rest = by_pen | by_hand
+    classes = np.where(
+        by_pen,
+        "pen-rest",
+        np.where(by_hand, "other-link-rest", np.where(counts > 0, "movement", "never")),
+    )
+    entry = {
+        "hand": "right",
+        "part": part,
+        "skin_part": task.part,
+        "collisions": "hand",
+        "classes": [str(c) for c in classes],
+        "movement_touches": [int(c) for c in counts],
+        "new_per_block": [int((first == b).sum()) for b in range(blocks)],
+        "new_beyond_rest_per_block": [int(((first == b) & ~at_rest).sum()) for b in range(blocks)],
+        "test_taxels": list(task.observation_space.test_taxels),
+        "samples": args.samples,
+        "refine": args.refine,
+        "movements": args.movements,
+        "directed": args.directed,
+        "static_seconds": round(static_s, 1),
+        "movement_seconds": round(time.perf_counter() - start - static_s, 1),
+    }
+    return entry, task.version
+
+
+def summary(entry: dict[str, Any]) -> dict[str, Any]:
+    """``taxels``, ``reachable``, ``test_reachable`` and the count per class of one setting."""
+    classes = entry["classes"]
+    reach = [c != "never" for c in classes]
+    tests = entry["test_taxels"]
+    return {
+        "taxels": len(classes),
+        "reachable": sum(reach),
+        "test_reachable": f"{sum(reach[t] for t in tests)}/{len(tests)}",
+        "classes": {c: classes.count(c) for c in ("other-link-rest", "movement", "never")},
+    }
+
+
+def main() -> None:
+    """Regenerate (or read) the table and print it with the JSON line."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--samples", type=int, default=2000)
+    parser.add_argument("--refine", type=int, default=6)
+    parser.add_argument("--movements", type=int, default=6000)
+    parser.add_argument("--directed", type=int, default=4000)
+    parser.add_argument("--block", type=int, default=500)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--parts", nargs="+", choices=("torso", "forearm"), default=["torso", "forearm"]
+    )
+    parser.add_argument("--out", type=Path, default=OUT)
+    parser.add_argument("--from-table", action="store_true", help="print the shipped table")
+    args = parser.parse_args()
+    if args.from_table:
+        table = json.loads(OUT.read_text(encoding="utf-8"))
+    else:
+        settings: dict[str, Any] = {}
+        version = ""
+        for part in args.parts:
+            entry, version = measure(part, args)
+            settings[icub_setting_key(part)] = entry
+            print(
+                f"{part}: {summary(entry)} ({entry['static_seconds']} s static, "
+                f"{entry['movement_seconds']} s movements); new per block "
+                f"{entry['new_per_block']}",
+                flush=True,
+            )
+        table = {
+            "task_version": version,
+            "method": (
+                f"static_search(n_samples={args.samples}, n_refine={args.refine}) and "
+                f"movement_search(n_movements={args.movements}, block={args.block}, "
+                f"directed={args.directed}), seed {args.seed}"
+            ),
+            "settings": settings,
+        }
+        tmp = args.out.with_suffix(".tmp")
+        tmp.write_text(json.dumps(table, indent=1) + "\n", encoding="utf-8")
+        os.replace(tmp, args.out)
+    line: dict[str, Any] = {e["part"]: summary(e) for e in table["settings"].values()}
+    line["task_version"] = table["task_version"]
+    print(json.dumps(line))
+
+
+if __name__ == "__main__":
+    main()
