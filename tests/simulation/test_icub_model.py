@@ -21,8 +21,6 @@ from selftouch.robot.icub import (
 from selftouch.robot.icub_skin import ICUB_PARTS, icub_skin_part
 from selftouch.validation import ParameterError
 
-NEEDS = "icub-models is not installed (the optional extra selftouch[icub])"
-
 
 def test_missing_extra_names_it_in_one_line(monkeypatch):
     real = importlib.import_module
@@ -42,7 +40,6 @@ def test_missing_extra_names_it_in_one_line(monkeypatch):
 
 @pytest.fixture(scope="module")
 def icub():
-    pytest.importorskip("icub_models", reason=NEEDS)
     from selftouch.simulation.icub_model import build_icub_model
 
     body = load_icub(IcubConfig(torso=True))

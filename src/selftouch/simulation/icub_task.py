@@ -112,7 +112,7 @@ _MODES = Options(("fast", "physical"))
 _METRICS = Options(("euclidean", "graph"))
 _PADDING = Interval(float, 0.0, None)
 _NON_NEGATIVE = Interval(float, 0.0, None)
-_HAND = "right"
+_HAND: Literal["right"] = "right"
 
 
 def _check(owner: str, name: str, value: object, constraint: Constraint) -> None:
@@ -133,7 +133,7 @@ class IcubBodyConfig(BodyConfig):
 
     model: str = param(DEFAULT_MODEL, constraint=Anything(str), doc="icub-models robot name.")
     """The ``icub-models`` robot (checked against the installed package)."""
-    resolution: Literal["high"] = param(  # type: ignore[assignment]
+    resolution: Literal["high"] = param(
         "high", constraint=Options(("high",)), doc="Skin resolution (the iCub's: high)."
     )
     """The iCub skin's resolution: 10 pads per triangle module."""
