@@ -11,7 +11,9 @@ posture held still makes the hand touch it: ``simulation.reachability.static_sea
 and refinement only, the hand having no pen for its inverse kinematics), ``movement`` (touched by
 ``simulation.reachability.movement_search``'s noisy physical movements only) or ``never``. The
 table is written to ``src/selftouch/simulation/data/icub_reachability.json`` with, per block,
-the taxels first touched in it (the budget is enough when the last blocks add none). A lower
+the taxels first touched in it (the budget is enough when the last blocks add none); the parts
+not run (``--parts``) are kept from the existing table when it has the same task version and
+budget. A lower
 bound: a taxel never touched may still be reachable. The LAST line is one JSON object:
 ``{"torso": {"taxels", "reachable", "test_reachable", "classes"}, ..., "task_version"}``.
 """
@@ -127,6 +129,17 @@ def main() -> None:
                 f"{entry['new_per_block']}",
                 flush=True,
             )
+        try:  # the parts not run now are kept from the table if it has this version and budget
+            old = json.loads(args.out.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            old = {}
+        if old.get("task_version") == version:
+            budget = ("samples", "refine", "movements", "directed")
+            for key, entry in old.get("settings", {}).items():
+                same = all(entry.get(b) == getattr(args, b) for b in budget)
+                if key not in settings and same:
+                    settings[key] = entry
+        settings = dict(sorted(settings.items(), key=lambda item: item[0] != "right-torso@hand"))
         table = {
             "task_version": version,
             "method": (
