@@ -183,3 +183,19 @@ def test_the_body_and_task_refuse_bad_values(tasks):
         IcubSelfTouchTask(object())  # type: ignore[arg-type]
     with pytest.raises(ParameterError, match="'part' parameter of IcubSelfTouchTask"):
         IcubSelfTouchTask(tasks["torso"].body, part="l_forearm")  # type: ignore[arg-type]
+
+
+def test_the_picture_shows_the_touched_taxel(tasks, tmp_path):
+    from PIL import Image
+
+    from selftouch.palette import RGBA
+    from selftouch.simulation.icub_render import render_icub_outcome
+
+    task = tasks["torso"]
+    outcome = task.body.contacts_at(task.body_posture(task.action_space.home))
+    path = render_icub_outcome(task.body, outcome, tmp_path / "x.png", width=400, height=320)
+    image = np.asarray(Image.open(path).convert("RGB"), dtype=float)
+    assert image.shape == (320, 400, 3)
+    green = np.asarray(RGBA["touched"][:3]) * 255
+    picture = image[: int(0.6 * 320)]  # above the legend's swatches and the caption
+    assert np.sum(np.linalg.norm(picture - green, axis=-1) < 60) > 3  # the touched taxel
