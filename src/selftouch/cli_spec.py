@@ -26,8 +26,9 @@ TABLE_PATH = Path(__file__).with_name("cli_table.json")
 
 #: ExperimentConfig fields whose option is not ``--<field-name>``.
 RENAMED = {"n_trials": "--trials", "n_iterations": "--iterations"}
-#: Further options of a field: an RL strategy's budget is its number of movements.
-ALIASES = {"n_iterations": ("--budget",)}
+#: Further options of a field: an RL strategy's budget is its number of movements; ``--robot``
+#: names the body (``--robot icub``; results keep the field ``body``, so old ones read as before).
+ALIASES = {"n_iterations": ("--budget",), "body": ("--robot",)}
 #: The option groups of ``run`` / ``study`` (the strategy group is the strategy and its overrides,
 #: ``budget`` every other field).
 GROUPS = {

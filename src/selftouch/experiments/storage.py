@@ -318,8 +318,14 @@ def _reachability(config: ExperimentConfig, env: Any, n_taxels: int) -> list[Any
 
     The table (:mod:`selftouch.simulation.reachability_table`) is computed once by
     ``benchmarks/reachability.py``; a setting it lacks (the left hand, the wrists, the toy body) or
-    a table of another task version is unknown.
+    a table of another task version is unknown. The iCub's is
+    :mod:`selftouch.simulation.icub_reachability`'s (``benchmarks/icub_reachability.py``).
     """
+    if config.body == "icub":
+        from selftouch.simulation.icub_reachability import icub_table_reachable
+
+        found = icub_table_reachable(config.part, str(env.version), config.collisions)
+        return [None] * n_taxels if found is None or len(found) != n_taxels else list(found)
     if config.body != "nao":
         return [None] * n_taxels
     from selftouch.simulation.reachability_table import table_reachable

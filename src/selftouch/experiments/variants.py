@@ -60,7 +60,7 @@ def variant_tags(config: ExperimentConfig) -> list[str]:
         tags.append(f"boot{_number(config.bootstrap_radius)}rad")
     if config.part == WHOLE_BODY and not config.neck:
         tags.append("noneck")
-    if config.body == "nao" and config.collisions != "hand":
+    if config.body in ("nao", "icub") and config.collisions != "hand":
         tags.append(f"collisions-{config.collisions}")
     if config.motor_noise != DEFAULT_MOTOR_NOISE:
         tags.append(f"motor{_number(config.motor_noise)}")
@@ -166,6 +166,11 @@ def task_version(body: str, part: str = "torso") -> str:
         from selftouch.simulation.whole_body import WHOLE_BODY_VERSION
 
         return WHOLE_BODY_VERSION
+    if body == "icub":  # the iCub model and the installed icub-models (IcubModelsMissing if absent)
+        from selftouch.robot.icub import DEFAULT_MODEL, icub_models_version
+        from selftouch.simulation.icub_task import ICUB_TASK_REVISION
+
+        return f"icub:{DEFAULT_MODEL}@icub-models-{icub_models_version()}/{ICUB_TASK_REVISION}"
     from selftouch.simulation.task import TASK_VERSION
 
     return TASK_VERSION

@@ -54,7 +54,7 @@ class Experiment:
     def _cfg(self, key: str) -> Any:
         return self.config.get(key)
 
-    body = property(lambda self: self._cfg("body"), doc="``nao`` or ``toy``.")
+    body = property(lambda self: self._cfg("body"), doc="``nao``, ``icub`` or ``toy``.")
 
     @property
     def is_whole_body(self) -> bool:
@@ -64,12 +64,13 @@ class Experiment:
     @property
     def hand(self) -> str | None:
         """The acting hand (None for the toy arm, which ignores it, and for whole-body ones)."""
-        return self._cfg("hand") if self.body == "nao" and not self.is_whole_body else None
+        single = self.body in ("nao", "icub") and not self.is_whole_body
+        return self._cfg("hand") if single else None
 
     @property
     def part(self) -> str | None:
         """The target part (None for the toy arm; ``"whole-body"`` for a whole-body experiment)."""
-        return self._cfg("part") if self.body == "nao" or self.is_whole_body else None
+        return self._cfg("part") if self.body in ("nao", "icub") or self.is_whole_body else None
 
     @property
     def modules(self) -> list[str]:

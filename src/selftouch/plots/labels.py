@@ -111,6 +111,9 @@ def setting_label(task: Mapping[str, Any], variant: Mapping[str, Any] | None = N
         text = f"whole body ({who}), {res}"
     elif task.get("body") == "toy":
         text = f"toy arm, {res}"
+    elif task.get("body") == "icub":
+        part = {"torso": "chest", "forearm": "left forearm"}.get(str(task.get("part")))
+        text = f"iCub, right hand \u2192 {part or task.get('part')}"
     else:
         part = str(task.get("part", "")).replace("_", " ")
         text = f"{task.get('hand')} hand \u2192 {part}, {res}"
@@ -203,7 +206,7 @@ def stand_in_notes(
 ) -> list[str]:
     """What makes results of this task a stand-in for the paper's (empty when none)."""
     notes = []
-    if body == "nao" and mode == "fast":
+    if body in ("nao", "icub") and mode == "fast":
         notes.append(FAST_MODE_NOTE)
     if body == "nao" and (part, resolution) in STAND_IN_TEST_SETS:
         notes.append(STAND_IN_TEST_SETS[(str(part), str(resolution))])

@@ -296,6 +296,8 @@ def _task_key(config: dict[str, Any]) -> str:
         return f"{prefix}whole-body-{config.get('resolution')}"
     if config.get("body") == "toy":
         return f"toy-{config.get('resolution')}"
+    if config.get("body") == "icub":
+        return f"icub-{config.get('part')}"
     return f"{config.get('hand')}-{config.get('part')}-{config.get('resolution')}"
 
 

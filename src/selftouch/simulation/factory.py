@@ -5,6 +5,9 @@ to the environment a learner explores.
   (only the limbs the task needs actuated, ``BodyConfig.for_task``);
 - the Nao, ``"whole-body"``: a :class:`~selftouch.simulation.whole_body.WholeBodyTask` (both arms
   and the head; the default metric and goal padding, as whole-body experiments always had);
+- the iCub (the ``icub`` extra): an :class:`~selftouch.simulation.icub_task.IcubSelfTouchTask`
+  (its right hand on the chest or the left forearm; a missing ``icub-models`` raises
+  ``robot.icub.IcubModelsMissing``, naming the extra);
 - the toy body: a :class:`~selftouch.simulation.toy.ToyArm` (one band; ``goal_padding`` applies),
   or for ``"whole-body"`` a :class:`~selftouch.simulation.toy_modules.ToyModularBody` (two arms).
 
@@ -42,6 +45,19 @@ def make_task(spec: TaskSpec, rng: np.random.Generator | None = None) -> Any:
     if spec.body == "toy":
         geometry = ToyArmConfig.for_resolution(spec.resolution, padding=spec.goal_padding)
         return ToyArm(geometry, motor_noise=spec.motor_noise, rng=rng)
+    if spec.body == "icub":
+        from selftouch.simulation.icub_task import make_icub_task  # MuJoCo, icub-models
+
+        return make_icub_task(
+            part=spec.part,  # type: ignore[arg-type]  # TaskSpec checked: torso or forearm
+            mode=spec.mode,
+            metric=spec.metric,
+            goal_padding=spec.goal_padding,
+            collisions=spec.collisions,
+            motor_noise=spec.motor_noise,
+            start_jitter=spec.start_jitter,
+            rng=rng,
+        )
     if spec.whole_body:
         from selftouch.simulation.whole_body import WholeBodyTask  # MuJoCo
 

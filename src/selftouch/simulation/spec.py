@@ -1,15 +1,18 @@
 """The task a learner is given, declared and validated in one place: :class:`TaskSpec`.
 
-A task is a body (the Nao in MuJoCo or the toy planar arm), the acting hand, the target skin part
-(or ``"whole-body"``: both hands, every part they can touch), the skin resolution, how a movement
-is simulated (motion mode, collision rule, motor noise, start jitter) and the observation space the
+A task is a body (the Nao or the iCub in MuJoCo, or the toy planar arm), the acting hand, the
+target skin part (or ``"whole-body"``: both hands, every part they can touch), the skin resolution,
+how a movement is simulated (motion mode, collision rule, motor noise, start jitter) and the observation space the
 learner sees (projection, metric, goal padding). The experiment config, the whole-body config, the
 body's construction, the Gymnasium env and the command line all hold or build a ``TaskSpec``;
 ``simulation.factory.make_task(spec, rng)`` turns one into an environment.
 
 Every bound and rule is here once: a bad value raises :class:`~selftouch.validation.ParameterError`
 naming the field and its allowed range (``TaskSpec.build(owner, ...)`` names the entry point the
-user called instead of ``TaskSpec``), and a hand cannot target its own wrist.
+user called instead of ``TaskSpec``), and a hand cannot target its own wrist. Each body has its
+own values (:data:`BODY_VALUES`): the iCub's parts are ``torso`` and ``forearm``, its acting hand
+is the right one, and its skin and projections are its own (``resolution`` and ``projection`` keep
+their defaults).
 """
 
 from __future__ import annotations
@@ -36,6 +39,8 @@ __all__ = [
     "MAX_MOTOR_NOISE",
     "NOISE",
     "BODIES",
+    "BODY_VALUES",
+    "ICUB_PARTS",
     "HANDS",
     "PARTS",
     "RESOLUTIONS",
@@ -47,9 +52,11 @@ __all__ = [
 
 #: The pseudo-part of whole-body tasks: both hands, every part they can touch.
 WHOLE_BODY: Final = "whole-body"
-BODIES = ("nao", "toy")
+BODIES = ("nao", "toy", "icub")
 HANDS = ("right", "left")
-PARTS = (*NAO.part_names, WHOLE_BODY)
+#: The iCub's task parts (``simulation.icub_task.ICUB_TASK_PARTS``: the chest, the left forearm).
+ICUB_PARTS = ("torso", "forearm")
+PARTS = (*NAO.part_names, WHOLE_BODY, *(p for p in ICUB_PARTS if p not in NAO.part_names))
 RESOLUTIONS = ("low", "high")
 MODES = ("fast", "physical")
 COLLISIONS = ("hand", "all")
@@ -64,9 +71,24 @@ MAX_MOTOR_NOISE = 0.5
 #: The range of the motor noise and of the start jitter (rad).
 NOISE = Interval(float, 0.0, MAX_MOTOR_NOISE)
 
-Body = Literal["nao", "toy"]
+#: The values a body allows where they are fewer than every body's (field -> allowed values): the
+#: iCub has its own parts, one acting hand (the right), its own skin (``resolution`` and
+#: ``projection`` have no meaning: they keep their defaults) and no whole-body task.
+BODY_VALUES: dict[str, dict[str, tuple[Any, ...]]] = {
+    "nao": {"part": (*NAO.part_names, WHOLE_BODY)},
+    "toy": {"part": (*NAO.part_names, WHOLE_BODY)},  # it ignores the Nao's part
+    "icub": {
+        "part": ICUB_PARTS,
+        "hand": ("right",),
+        "resolution": ("low",),
+        "projection": (None,),
+        "neck": (True,),
+    },
+}
+
+Body = Literal["nao", "toy", "icub"]
 Hand = Literal["right", "left"]
-Part = Literal["torso", "head", "r_wrist", "l_wrist", "whole-body"]
+Part = Literal["torso", "head", "r_wrist", "l_wrist", "whole-body", "forearm"]
 Resolution = Literal["low", "high"]
 Mode = Literal["fast", "physical"]
 Collisions = Literal["hand", "all"]
@@ -79,16 +101,21 @@ class TaskSpec:
     """One body task: the body, the hand, the target part, the skin, the movement, the goal space."""
 
     body: Body = param(
-        "nao", constraint=Options(BODIES), doc="The body: the Nao in MuJoCo, or the toy planar arm."
+        "nao",
+        constraint=Options(BODIES),
+        doc="The body: the Nao or the iCub in MuJoCo, or the toy planar arm.",
     )
-    """The body: ``"nao"`` (MuJoCo) or ``"toy"`` (pure-NumPy planar arm with a skin band, for tests;
-    it ignores ``hand``, ``part``, ``mode`` and ``projection``)."""
+    """The body: ``"nao"`` (MuJoCo), ``"icub"`` (MuJoCo, the ``icub`` extra: its right hand on the
+    chest or the left forearm) or ``"toy"`` (pure-NumPy planar arm with a skin band, for tests; it
+    ignores ``hand``, ``part``, ``mode`` and ``projection``)."""
     hand: Hand = param(
         "right", constraint=Options(HANDS), doc="The acting hand (the one holding the pen)."
     )
     """The acting hand (the one holding the pen)."""
     part: Part = param(
-        "torso", constraint=Options(PARTS), doc="The target skin part, or 'whole-body'."
+        "torso",
+        constraint=Options(PARTS),
+        doc="The target skin part, or 'whole-body' (the iCub: torso or forearm).",
     )
     """The target skin part; a hand cannot target its own wrist. ``"whole-body"``: both hands
     explore every part they can touch with a modular strategy (``amb-dgb``, ``random-dgb``,
@@ -150,6 +177,7 @@ class TaskSpec:
         validate_fields(self)
         for name in ("motor_noise", "start_jitter", "goal_padding"):
             object.__setattr__(self, name, float(getattr(self, name)))
+        self._check_body_values()
         own_wrist = {"right": "r_wrist", "left": "l_wrist"}[self.hand]
         if self.body == "nao" and self.part == own_wrist:
             other = "l_wrist" if own_wrist == "r_wrist" else "r_wrist"
@@ -169,6 +197,22 @@ class TaskSpec:
             raise ParameterError(
                 f"The 'metric' parameter of TaskSpec must be 'euclidean' for the toy "
                 f"body. Got {self.metric!r} instead."
+            )
+
+    def _check_body_values(self) -> None:
+        """Refuse a value the body does not have (``BODY_VALUES``), naming the field."""
+        for name, allowed in BODY_VALUES[self.body].items():
+            value = getattr(self, name)
+            if value in allowed:
+                continue
+            why = ""
+            if self.body == "icub" and name in ("resolution", "projection", "neck"):
+                why = " (it has no meaning for the iCub, whose skin and projections are its own)"
+            elif self.body == "icub" and name == "hand":
+                why = " (the iCub's acting hand is the right one)"
+            raise ParameterError(
+                f"The {name!r} parameter of TaskSpec must be one of {list(allowed)} for body "
+                f"{self.body!r}{why}. Got {value!r} instead."
             )
 
     @classmethod
@@ -191,12 +235,14 @@ class TaskSpec:
 
     @property
     def name(self) -> str:
-        """The task's name in results, e.g. ``right-torso-low`` (``toy-low`` for the toy body)."""
+        """The task's name in results, e.g. ``right-torso-low`` (``toy-low``, ``icub-torso``)."""
         if self.part == WHOLE_BODY:
             prefix = "toy-" if self.body == "toy" else ""
             return f"{prefix}whole-body-{self.resolution}"
         if self.body == "toy":
             return f"toy-{self.resolution}"
+        if self.body == "icub":
+            return f"icub-{self.part}"
         return f"{self.hand}-{self.part}-{self.resolution}"
 
 
