@@ -331,6 +331,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     from selftouch.cli_execution import Terminated, sigterm_as_interrupt
 
     parser = build_parser()
+    args = None
     try:
         with sigterm_as_interrupt():  # SIGTERM stops a run like Ctrl-C, resumably
             args = parser.parse_args(argv)
@@ -343,6 +344,14 @@ def main(argv: Sequence[str] | None = None) -> int:
             return int(args.func(args) or 0)
     except SystemExit as exit_:
         return int(exit_.code) if isinstance(exit_.code, int) else (0 if exit_.code is None else 2)
+    except ImportError as error:  # an optional extra the command needs (the iCub's): one line
+        from selftouch.robot.icub import IcubModelsMissing
+
+        if not isinstance(error, IcubModelsMissing):
+            raise
+        command = getattr(args, "command", None)
+        print(f"selftouch{' ' + command if command else ''}: error: {error}", file=sys.stderr)
+        return 2
     except Terminated as signalled:  # SIGTERM / SIGHUP outside a run (e.g. drawing figures)
         print(f"\n{signalled.label}.", file=sys.stderr)
         return signalled.code

@@ -146,8 +146,14 @@ def execute(args: argparse.Namespace, parser: argparse.ArgumentParser, study: An
     from selftouch.experiments.runner import run_study
     from selftouch.experiments.storage import default_results_dir
     from selftouch.rl import RLMissingError
+    from selftouch.robot.icub import IcubModelsMissing, icub_models_version
     from selftouch.validation import ParameterError
 
+    try:  # the iCub's extra, before anything is written (one line, exit 2)
+        if any(e.body == "icub" for e in study.experiments):
+            icub_models_version()
+    except IcubModelsMissing as error:
+        parser.exit(2, f"{parser.prog}: error: {error}\n")
     for option, check in (
         ("--workers", lambda: check_workers(args.workers)),
         ("--scheduler-timeout", lambda: check_timeout("scheduler_timeout", args.scheduler_timeout)),
@@ -188,7 +194,13 @@ def execute(args: argparse.Namespace, parser: argparse.ArgumentParser, study: An
         finally:
             if scheduler is not None:
                 scheduler.close()
-    except (ResultsError, DaskMissingError, RLMissingError, ParameterError) as error:
+    except (
+        ResultsError,
+        DaskMissingError,
+        RLMissingError,
+        IcubModelsMissing,
+        ParameterError,
+    ) as error:
         parser.exit(2, f"{parser.prog}: error: {error}\n")
     except SchedulerError as error:
         code = 2 if scheduler is None else 1

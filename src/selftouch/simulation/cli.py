@@ -28,6 +28,9 @@ __all__ = ["add_commands", "parse_posture"]
 # that ``--help`` imports neither NumPy nor the body; the handlers import what they use.
 _TABLE = load_table()
 _PARTS = tuple(_TABLE["nao_parts"])
+#: The iCub's task parts (``simulation.icub_task.ICUB_TASK_PARTS``); ``--robot icub`` takes these.
+_ICUB_PARTS = ("torso", "forearm")
+_ROBOTS = ("nao", "icub")
 _PROJECTIONS: dict[str, list[str]] = _TABLE["projections"]
 _DEFAULT_MOTOR_NOISE: float = _TABLE["default_motor_noise"]
 
@@ -82,17 +85,33 @@ def _non_negative(text: str) -> float:
     return value
 
 
+def _add_robot_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--robot",
+        choices=_ROBOTS,
+        default="nao",
+        help='the robot: nao, or icub (the optional extra: pip install "selftouch[icub]"; '
+        "its parts are torso and forearm, its skin its own: no --resolution, the right hand)",
+    )
+
+
 def _add_task_options(parser: argparse.ArgumentParser) -> None:
     parser._negative_number_matcher = _NEGATIVE_VALUES
-    parser.add_argument("--part", choices=_PARTS, default="torso", help="target skin part")
+    _add_robot_option(parser)
     parser.add_argument(
-        "--resolution", choices=("low", "high"), default="low", help="skin resolution"
+        "--part",
+        choices=(*_PARTS, *_ICUB_PARTS[1:]),
+        default="torso",
+        help="target skin part (the iCub: torso or forearm)",
+    )
+    parser.add_argument(
+        "--resolution", choices=("low", "high"), default="low", help="skin resolution (the Nao)"
     )
     parser.add_argument(
         "--hand",
         choices=("right", "left"),
         default=None,
-        help="acting hand (default: right; left for the right wrist)",
+        help="acting hand (default: right; left for the right wrist; the iCub: right)",
     )
     parser.add_argument(
         "--posture",
@@ -146,10 +165,20 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
         description="Print every taxel of a skin part: id, triangle, position (m) and normal in "
         "the casing (or parent link) frame, and its 2-D projection (u, v) in m.",
     )
-    skin.add_argument("--part", choices=_PARTS, default="torso", help="skin part")
+    _add_robot_option(skin)
+    skin.add_argument(
+        "--part",
+        choices=(*_PARTS, *_ICUB_PARTS[1:]),
+        default="torso",
+        help="skin part (the iCub: torso, the chest, or forearm, the left forearm)",
+    )
     skin.add_argument("--resolution", choices=("low", "high"), default="low")
     skin.add_argument(
-        "--frame", choices=("casing", "parent"), default="casing", help="frame of x, y, z"
+        "--frame",
+        choices=("casing", "parent"),
+        default=None,
+        help="frame of x, y, z (default: casing; the iCub's figures are in their URDF link "
+        "frame: parent)",
     )
     skin.add_argument(
         "--projection",
@@ -237,8 +266,21 @@ def _task(args: argparse.Namespace):  # noqa: ANN202 - SelfTouchTask, imported l
     import numpy as np
 
     from selftouch.simulation.factory import make_task
-    from selftouch.simulation.spec import single_part_spec
+    from selftouch.simulation.spec import TaskSpec, single_part_spec
 
+    if args.robot == "icub":
+        spec = TaskSpec.build(
+            "TaskSpec",
+            body="icub",
+            hand=args.hand or "right",
+            part=args.part,
+            resolution=args.resolution,
+            mode=args.mode,
+            collisions=args.collisions,
+            motor_noise=args.motor_noise,
+            start_jitter=args.start_jitter,
+        )
+        return make_task(spec, np.random.default_rng(args.seed))
     spec = single_part_spec(
         "TaskSpec",
         hand=args.hand or ("left" if args.part == "r_wrist" else "right"),
@@ -252,7 +294,63 @@ def _task(args: argparse.Namespace):  # noqa: ANN202 - SelfTouchTask, imported l
     return make_task(spec, np.random.default_rng(args.seed))
 
 
+def _icub_skin_rows(args: argparse.Namespace) -> tuple[list[dict[str, Any]], dict[str, Any]] | int:
+    """The iCub part's taxel table (link frame) and its JSON header, or an exit code."""
+    if args.part not in _ICUB_PARTS:
+        return _error(
+            "skin",
+            f"--part must be one of {list(_ICUB_PARTS)} for --robot icub; got {args.part!r}.",
+        )
+    if args.resolution != "low":
+        return _error(
+            "skin",
+            "--resolution has no meaning for --robot icub (its skin is its "
+            f"own: ten pads per triangle); got {args.resolution!r}.",
+        )
+    if args.frame == "casing" or args.projection is not None:
+        option = "--frame casing" if args.frame == "casing" else "--projection"
+        return _error(
+            "skin",
+            f"{option} has no meaning for --robot icub: its taxels are in "
+            "their URDF link frame (--frame parent) and its projection is its own.",
+        )
+    from selftouch.robot.icub_skin import icub_skin_part, taxel_table
+
+    skin_part = {"torso": "torso", "forearm": "l_forearm"}[args.part]
+    meta = {
+        "robot": "icub",
+        "part": args.part,
+        "skin_part": skin_part,
+        "frame": f"link {icub_skin_part(skin_part).skin.link}",
+        "projection": f"icub-{icub_skin_part(skin_part).projection.kind}",
+        "units": "m",
+    }
+    return taxel_table(skin_part), meta
+
+
+def _write_rows(rows: list[dict[str, Any]], meta: dict[str, Any], fmt: str) -> int:
+    if fmt == "json":
+        json.dump({**meta, "taxels": rows}, sys.stdout, indent=1)
+        sys.stdout.write("\n")
+        return 0
+    writer = csv.DictWriter(sys.stdout, fieldnames=list(rows[0]), lineterminator="\n")
+    writer.writeheader()
+    for row in rows:
+        writer.writerow({k: (f"{v:.8f}" if isinstance(v, float) else v) for k, v in row.items()})
+    return 0
+
+
 def _cmd_skin(args: argparse.Namespace) -> int:
+    if args.robot == "icub":
+        table = _icub_skin_rows(args)
+        if isinstance(table, int):
+            return table
+        return _write_rows(*table, args.format)
+    if args.part not in _PARTS:
+        return _error(
+            "skin", f"--part must be one of {list(_PARTS)} for --robot nao; got {args.part!r}."
+        )
+    args.frame = args.frame or "casing"
     from selftouch.robot.nao import NAO
     from selftouch.simulation.task import observation_space
     from selftouch.skin.layout import build_skin_part
@@ -278,22 +376,14 @@ def _cmd_skin(args: argparse.Namespace) -> int:
         }
         for i in range(skin.n_taxels)
     ]
-    if args.format == "json":
-        meta = {
-            "part": args.part,
-            "resolution": args.resolution,
-            "frame": args.frame,
-            "projection": space.projection,
-            "units": "m",
-        }
-        json.dump({**meta, "taxels": rows}, sys.stdout, indent=1)
-        sys.stdout.write("\n")
-        return 0
-    writer = csv.DictWriter(sys.stdout, fieldnames=list(rows[0]), lineterminator="\n")
-    writer.writeheader()
-    for row in rows:
-        writer.writerow({k: (f"{v:.8f}" if isinstance(v, float) else v) for k, v in row.items()})
-    return 0
+    meta = {
+        "part": args.part,
+        "resolution": args.resolution,
+        "frame": args.frame,
+        "projection": space.projection,
+        "units": "m",
+    }
+    return _write_rows(rows, meta, args.format)
 
 
 def _outcome_records(
@@ -320,6 +410,7 @@ def _outcome_records(
         key = "none" if outcome.part is None else f"{outcome.part}:{outcome.taxel}"
         summary[key] = summary.get(key, 0) + 1
     document = {
+        "robot": args.robot,
         "hand": task.hand,
         "target_part": task.part,
         "resolution": args.resolution,
@@ -401,9 +492,12 @@ def _cmd_show(args: argparse.Namespace) -> int:
     if isinstance(result, int):
         return result
     task, outcomes, _ = result
+    render: Any = render_outcome
+    if args.robot == "icub":
+        from selftouch.simulation.icub_render import render_icub_outcome as render
     try:
-        path = render_outcome(
-            task.body, outcomes[0], args.out, part=args.part, width=args.width, height=args.height
+        path = render(
+            task.body, outcomes[0], args.out, part=task.part, width=args.width, height=args.height
         )
     except OSError as error:
         return _error("show", f"cannot write --out {str(args.out)!r}: {error}")
@@ -418,6 +512,12 @@ def _cmd_show(args: argparse.Namespace) -> int:
 
 
 def _cmd_view(args: argparse.Namespace) -> int:
+    if args.robot == "icub":
+        return _error(
+            "view",
+            "--robot icub: the interactive viewer draws the Nao only; 'selftouch show --robot "
+            "icub' renders the iCub headless.",
+        )
     if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
         return _error(
             "view",
