@@ -20,6 +20,8 @@ Study presets:
 - ``sensitivity``: RGB, DGB 15x15 / 32x32 over a grid of inverse-model noises on the paper's four
   settings, each strategy's noise chosen on tuning seeds, then confirmed with RGB + DO and DGB + DO
   on fresh seeds (a two-stage study: :mod:`selftouch.experiments.sensitivity`).
+- ``icub``: the paper's strategies without DO on the iCub's chest and left forearm
+  (``selftouch[icub]``), 10 trials of 1000 iterations.
 - ``rl``: deep RL (SAC + HER, PPO; ``selftouch[rl]``) against goal babbling (DGB 32x32, RGB) at
   the same movement budget (``--budget``, default :data:`RL_BUDGET`), torso and head low-res, 5
   trials each, evaluated the same way.
@@ -36,6 +38,7 @@ from selftouch.experiments.config import (
     ExperimentConfig,
 )
 from selftouch.experiments.study import StudyConfig
+from selftouch.simulation.spec import ICUB_PARTS
 from selftouch.exploration.optimization import DirectOptimizationConfig
 from selftouch.validation import ParameterError, _suggest
 
@@ -50,6 +53,7 @@ __all__ = [
     "WHOLE_BODY_STRATEGIES",
     "RL_STRATEGIES",
     "RL_BUDGET",
+    "ICUB_STRATEGIES",
 ]
 
 
@@ -115,6 +119,9 @@ DO_SIGMA0: float = DirectOptimizationConfig().sigma0
 RL_STRATEGIES: tuple[str, ...] = ("sac-her", "ppo", "dgb-32x32", "rgb")
 #: Default movement budget per trial of the ``rl`` study (``--budget`` sets another).
 RL_BUDGET = 5000
+
+#: The ``icub`` study's strategies: the paper's without direct optimization.
+ICUB_STRATEGIES: tuple[str, ...] = ("rmb", "rgb", "dgb-15x15", "dgb-32x32")
 
 #: Strategies the paper ran with direct optimization: on low-res skin only.
 _DO_STRATEGIES = ("rgb-do", "dgb-do")
@@ -198,6 +205,16 @@ _STUDIES: dict[str, tuple[str, list[dict[str, Any]]]] = {
             ("dgb-32x32",),
             ({"inverse_sigma": DO_SIGMA0, "inverse_sigma_unit": "rad"},),
         ),
+    ),
+    "icub": (
+        "A second humanoid: the paper's strategies (RMB, RGB, DGB 15x15 / 32x32) on the iCub's "
+        "chest and left forearm (its right hand; needs selftouch[icub]), 10 trials of 1000 "
+        "iterations, physical mode.",
+        [
+            {"body": "icub", "part": part, "strategy": strategy}
+            for part in ICUB_PARTS
+            for strategy in ICUB_STRATEGIES
+        ],
     ),
     sensitivity.NAME: (sensitivity.describe_grid(), sensitivity.tuning_entries()),
     "rl": (
