@@ -38,8 +38,8 @@ from selftouch.experiments.config import (
     ExperimentConfig,
 )
 from selftouch.experiments.study import StudyConfig
-from selftouch.simulation.spec import ICUB_PARTS
 from selftouch.exploration.optimization import DirectOptimizationConfig
+from selftouch.simulation.spec import ICUB_PARTS
 from selftouch.validation import ParameterError, _suggest
 
 __all__ = [

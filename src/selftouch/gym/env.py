@@ -95,6 +95,8 @@ class SelfTouchEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             :class:`~selftouch.simulation.spec.TaskSpec` (e.g. ``motor_noise``).
         task_spec: the whole task instead of ``hand``, ``part``, ``resolution``, ``mode`` and
             ``task_options`` (one Nao hand and part). The env's task is :attr:`task_spec`.
+        robot: ``"nao"`` only: the env's pen tip, goals and pictures are the Nao's (``"icub"``
+            is refused in one line; the iCub runs through ``make_task`` and ``selftouch run``).
     """
 
     metadata = {  # "human" only where a window can open (so check_env passes on a server)
@@ -125,6 +127,7 @@ class SelfTouchEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         task: SelfTouchTask | None = None,
         task_options: dict[str, Any] | None = None,
         task_spec: TaskSpec | None = None,
+        robot: str = "nao",
     ) -> None:
         init = {k: v for k, v in locals().items() if k not in ("self", "__class__")}
         check_env_options(init, self.metadata["render_modes"])

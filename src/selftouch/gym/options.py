@@ -60,8 +60,24 @@ def build_task_spec(init: dict[str, Any]) -> TaskSpec:
     return single_part_spec("SelfTouchEnv", **dataclasses.asdict(spec))
 
 
+#: Why the env refuses another robot than the Nao (its goal and tip kinematics are the pen's).
+ICUB_NOT_IN_GYM = (
+    "the Gymnasium env supports the Nao only (its pen tip, goals and pictures are the Nao's); "
+    "the iCub runs through simulation.factory.make_task and 'selftouch run --robot icub'"
+)
+
+
 def check_env_options(init: dict[str, Any], render_modes: list[str]) -> None:
     """Refuse a bad option of the env itself (the task's are checked by its TaskSpec)."""
+    spec = init.get("task_spec")
+    robot = spec.body if isinstance(spec, TaskSpec) else init.get("robot", "nao")
+    if init.get("robot", "nao") != "nao" or robot != "nao":
+        name = "robot" if init.get("robot", "nao") != "nao" else "task_spec"
+        got = repr(init.get("robot")) if name == "robot" else f"a spec of body {robot!r}"
+        raise ParameterError(
+            f"The {name!r} parameter of SelfTouchEnv must be the Nao ('nao'): {ICUB_NOT_IN_GYM}. "
+            f"Got {got} instead."
+        )
     _check("mode", init["mode"], Options((None, "fast", "physical")))
     _check("targets", init["targets"], Options(("all", "test")))
     _check("action", init["action"], Options(("absolute", "delta")))
