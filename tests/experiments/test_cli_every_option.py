@@ -28,6 +28,7 @@ TINY = ["--trials", "1", "--iterations", "20", "--eval-every", "10", "--quiet", 
 CASES: dict[str, tuple[list[str], dict[str, object]]] = {
     "--label": (["--label", "my-run"], {"label": "my-run"}),
     "--body": (["--body", "toy"], {"body": "toy"}),
+    "--robot": (["--robot", "icub", "--mode", "fast", "--part", "forearm"], {"body": "icub"}),
     "--hand": (["--hand", "left"], {"hand": "left"}),
     "--part": (["--part", "head"], {"part": "head"}),
     "--resolution": (["--resolution", "high"], {"resolution": "high"}),
