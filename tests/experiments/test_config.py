@@ -59,7 +59,7 @@ BAD = [
     (
         {"part": "arm"},
         "The 'part' parameter of ExperimentConfig must be one of "
-        "['torso', 'head', 'r_wrist', 'l_wrist', 'whole-body']. Got 'arm' instead.",
+        "['torso', 'head', 'r_wrist', 'l_wrist', 'whole-body', 'forearm']. Got 'arm' instead.",
     ),
     (
         {"hand": "both"},
@@ -77,9 +77,14 @@ BAD = [
         "Got 'slow' instead.",
     ),
     (
-        {"body": "icub"},
-        "The 'body' parameter of ExperimentConfig must be one of ['nao', 'toy']. "
-        "Got 'icub' instead.",
+        {"body": "pepper"},
+        "The 'body' parameter of ExperimentConfig must be one of ['nao', 'toy', 'icub']. "
+        "Got 'pepper' instead.",
+    ),
+    (
+        {"body": "icub", "hand": "left"},
+        "The 'hand' parameter of ExperimentConfig must be one of ['right'] for body 'icub' (the "
+        "iCub's acting hand is the right one). Got 'left' instead.",
     ),
     (
         {"projection": "spherical"},
