@@ -4,7 +4,7 @@ import json
 import subprocess
 import sys
 
-from selftouch import cli_spec
+from selftouch.cli import spec as cli_spec
 
 HEAVY = ("numpy", "scipy", "mujoco", "cma", "matplotlib", "pandas", "gymnasium", "torch")
 
@@ -12,7 +12,7 @@ HEAVY = ("numpy", "scipy", "mujoco", "cma", "matplotlib", "pandas", "gymnasium",
 def test_the_cli_table_matches_the_config_registries_and_body():
     written = cli_spec.TABLE_PATH.read_text(encoding="utf-8")
     assert written == cli_spec.render(cli_spec.compute()), (
-        "src/selftouch/cli_table.json is out of date: run `python -m selftouch.cli_spec`"
+        "src/selftouch/cli/table.json is out of date: run `python -m selftouch.cli.spec`"
     )
 
 

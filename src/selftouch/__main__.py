@@ -1,5 +1,5 @@
 """``python -m selftouch``: the ``selftouch`` command."""
 
-from selftouch.cli import main
+from selftouch.cli.app import main
 
 raise SystemExit(main())

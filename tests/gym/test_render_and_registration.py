@@ -13,7 +13,7 @@ import pytest
 gym = pytest.importorskip("gymnasium")  # part of the test extra: always installed in CI
 
 from selftouch.gym import ENV_ID, ENV_VERSIONS, SelfTouchEnv, SelfTouchVectorEnv, env_id  # noqa: E402
-from selftouch.simulation.render import camera_view  # noqa: E402
+from selftouch.robot.nao import camera_view  # noqa: E402
 from selftouch.simulation.task import TASK_VERSION  # noqa: E402
 
 
@@ -79,7 +79,7 @@ def test_the_camera_follows_the_head_and_the_legend_fits_in_the_picture():
 def test_render_outcome_still_writes_a_png(tmp_path):
     from selftouch.gym.scene import SkinScene
     from selftouch.simulation import make_nao_task
-    from selftouch.simulation.render import render_outcome
+    from selftouch.viewer.show import render_outcome
 
     task = make_nao_task(part="head", rng=np.random.default_rng(0))
     outcome = task.reach(task.action_space.home)

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from selftouch.plots.cli import add_commands, main
+from selftouch.cli.plots import add_commands, main
 
 
 @pytest.fixture()

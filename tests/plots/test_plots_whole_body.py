@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from selftouch.cli import main
+from selftouch.cli.plots import main as plots_main
 from selftouch.experiments import results as results_format
 from selftouch.plots import (
     FIGURES_DIR,
@@ -25,7 +26,6 @@ from selftouch.plots import (
     write_report,
 )
 from selftouch.plots.analysis import holm
-from selftouch.plots.cli import main as plots_main
 from selftouch.plots.compare import MIN_TRIALS, VERDICTS
 from selftouch.plots.labels import modular_strategy_label, setting_label
 from selftouch.plots.report import render, report_context

@@ -11,9 +11,9 @@ from PIL import Image, ImageSequence
 
 from selftouch.cli import main
 from selftouch.experiments import results as rf
-from selftouch.plots.replay import ReplayRefused, replay_plan
 from selftouch.simulation import make_nao_task
-from selftouch.simulation.replay import ReplayMovement, VideoConfig, replay_video
+from selftouch.viewer.replay import ReplayRefused, replay_plan
+from selftouch.viewer.video import ReplayMovement, VideoConfig, replay_video
 
 EXPERIMENT = "right-torso-low__dgb-32x32"
 
@@ -164,7 +164,7 @@ def test_view_without_a_display_is_a_one_line_error(monkeypatch, capsys):
 
 
 def test_tests_csv_saved_outcome_uses_the_best_try():
-    from selftouch.plots.replay import _final_outcomes
+    from selftouch.viewer.replay import _final_outcomes
 
     tests = pd.DataFrame(
         {

@@ -18,8 +18,10 @@ from typing import Any
 import numpy as np
 
 from selftouch import palette
+from selftouch.robot.nao import camera_view
 from selftouch.simulation.body import Body, ReachOutcome
-from selftouch.simulation.render import TAXEL_COLOURS, Overlay, Ring, SkinView, camera_view
+from selftouch.simulation.overlay import Overlay
+from selftouch.simulation.render import TAXEL_COLOURS, Ring, SkinView
 
 __all__ = ["SkinScene", "TAXEL_COLOURS"]
 

@@ -8,6 +8,7 @@ forward, y left, z up; all joint frames aligned at q = 0 (both arms then point s
 from __future__ import annotations
 
 import math
+from typing import Any
 
 from selftouch.robot.description import (
     Geom,
@@ -15,8 +16,8 @@ from selftouch.robot.description import (
     Link,
     RobotDescription,
     SkinPartSpec,
-    TriangleModule,
 )
+from selftouch.robot.nao_skin import skin_modules
 
 __all__ = [
     "NAO",
@@ -30,6 +31,10 @@ __all__ = [
     "PART_HAND",
     "DEFAULT_PROJECTION",
     "DEFAULT_MOTOR_NOISE",
+    "CAMERA_VIEWS",
+    "camera_view",
+    "mirror_part",
+    "home_angles",
 ]
 
 _LIMIT = 2.08567
@@ -121,91 +126,6 @@ _JOINTS: tuple[tuple, ...] = (
     ),
 )
 
-# Skin triangle modules: (part, centre x, y, z in mm, outward normal nx, ny, nz, in-plane angle theta),
-# in the casing frame. The left wrist mirrors the right one (y -> -y, theta -> -theta).
-_TRIANGLES: tuple[tuple[str, float, float, float, float, float, float, float], ...] = (
-    # torso
-    ("torso", 50.477444, -48.204015, -1.168784, 0.8222342, -0.5440799, -0.1670570, 0),
-    ("torso", 60.122472, -16.654015, -1.168784, 0.9855790, -0.0982243, -0.1377895, 0),
-    ("torso", 60.122075, 16.657996, -1.168784, 0.9855758, 0.0982546, -0.1377907, 0),
-    ("torso", 50.474809, 48.207996, -1.168784, 0.8221729, 0.5441705, -0.1670632, 0),
-    ("torso", 40.854969, -60.517107, 8.451216, 0.5648834, -0.8061874, -0.1759791, 3.14159),
-    ("torso", 58.571808, -33.117107, 8.451216, 0.9577192, -0.2552012, -0.1328390, 3.14159),
-    ("torso", 62.120713, 0.000000, 8.451216, 0.9928114, 0.0000000, -0.1196895, 3.14159),
-    ("torso", 58.570747, 33.121088, 8.451216, 0.9577049, 0.2552529, -0.1328430, 3.14159),
-    ("torso", 40.849287, 60.521088, 8.451216, 0.5647472, 0.8062815, -0.1759848, 3.14159),
-    ("torso", 44.404936, -61.588096, 27.821216, 0.6269797, -0.7704878, -0.1150875, 0),
-    ("torso", 60.742689, -33.208096, 27.821216, 0.9692553, -0.2336615, -0.0771128, 0),
-    ("torso", 63.999341, 0.000000, 27.821216, 0.9977720, 0.0000000, -0.0667155, 0),
-    ("torso", 60.741730, 33.212077, 27.821216, 0.9692439, 0.2337080, -0.0771159, 0),
-    ("torso", 44.400043, 61.592077, 27.821216, 0.6268619, 0.7705827, -0.1150932, 0),
-    ("torso", 55.548298, -48.998010, 37.511216, 0.8822356, -0.4696396, -0.0331508, 3.14159),
-    ("torso", 63.784036, -16.678010, 37.511216, 0.9960934, -0.0851557, -0.0233771, 3.14159),
-    ("torso", 63.783696, 16.681990, 37.511216, 0.9960911, 0.0851817, -0.0233775, 3.14159),
-    ("torso", 55.546179, 49.001990, 37.511216, 0.8821938, 0.4697180, -0.0331533, 3.14159),
-    ("torso", 55.650133, -48.998010, 56.871216, 0.8842217, -0.4670675, 0.0000000, 0),
-    ("torso", 63.849890, -16.678010, 56.871216, 0.9963917, -0.0848737, 0.0000000, 0),
-    ("torso", 63.849551, 16.681990, 56.871216, 0.9963895, 0.0848995, 0.0000000, 0),
-    ("torso", 55.648030, 49.001990, 56.871216, 0.8841805, 0.4671453, 0.0000000, 0),
-    ("torso", 61.391675, -33.011138, 66.561216, 0.9743078, -0.2252204, 0.0000000, 3.14159),
-    ("torso", 64.500000, 0.000000, 66.561216, 1.0000000, 0.0000000, 0.0000000, 3.14159),
-    ("torso", 61.390754, 33.015119, 66.561216, 0.9742974, 0.2252654, 0.0000000, 3.14159),
-    # head
-    ("head", 30.540978, 40.438004, 83.346603, 0.5157581, 0.4694716, 0.7166519, 0.2007129),
-    ("head", 37.107892, 49.581887, 70.437426, 0.6909029, 0.4694716, 0.5497723, -0.7068583),
-    ("head", 49.394830, 41.362299, 56.486964, 0.8420661, 0.4694716, 0.2655583, 0.296706),
-    ("head", 47.333846, 49.581887, 38.011667, 0.8812975, 0.4694716, -0.0539551, -0.680678),
-    ("head", 49.360676, 40.438004, 23.670706, 0.8335741, 0.4694716, -0.2911196, 0.453786),
-    ("head", 29.227460, 14.891453, 97.508588, 0.4456155, 0.2382632, 0.8629353, 0.174533),
-    ("head", 39.671675, 24.029498, 86.846118, 0.6033734, 0.3844720, 0.6986572, -0.8464847),
-    ("head", 53.691646, 15.009195, 75.132464, 0.8185895, 0.2401471, 0.5217667, 0.471239),
-    ("head", 57.807381, 24.225839, 59.139989, 0.8791405, 0.3876134, 0.2772503, -0.698132),
-    ("head", 63.610741, 15.009195, 43.679733, 0.9698173, 0.2401471, 0.0422345, 0.383972),
-    ("head", 58.847058, 24.029498, 26.042369, 0.8950152, 0.3844720, -0.2261176, -0.575959),
-    ("head", 56.409177, 14.891453, 11.317335, 0.8600407, 0.2382632, -0.4511769, 0.523599),
-    ("head", 30.540978, -40.438004, 83.346603, 0.5157581, -0.4694716, 0.7166519, -0.2007129),
-    ("head", 37.107892, -49.581887, 70.437426, 0.6909029, -0.4694716, 0.5497723, 0.7068583),
-    ("head", 49.394830, -41.362299, 56.486964, 0.8420661, -0.4694716, 0.2655583, -0.296706),
-    ("head", 47.333846, -49.581887, 38.011667, 0.8812975, -0.4694716, -0.0539551, 0.680678),
-    ("head", 49.360676, -40.438004, 23.670706, 0.8335741, -0.4694716, -0.2911196, -0.453786),
-    ("head", 29.227460, -14.891453, 97.508588, 0.4456155, -0.2382632, 0.8629353, -0.174533),
-    ("head", 39.671675, -24.029498, 86.846118, 0.6033734, -0.3844720, 0.6986572, 0.8464847),
-    ("head", 53.691646, -15.009195, 75.132464, 0.8185895, -0.2401471, 0.5217667, -0.471239),
-    ("head", 57.807381, -24.225839, 59.139989, 0.8791405, -0.3876134, 0.2772503, 0.698132),
-    ("head", 63.610741, -15.009195, 43.679733, 0.9698173, -0.2401471, 0.0422345, -0.383972),
-    ("head", 58.847058, -24.029498, 26.042369, 0.8950152, -0.3844720, -0.2261176, 0.575959),
-    ("head", 56.409177, -14.891453, 11.317335, 0.8600407, -0.2382632, -0.4511769, -0.523599),
-    # r_wrist
-    ("r_wrist", 40.260871, -36.397507, 8.252867, -0.0697565, -0.9728688, 0.2205908, -0.453786),
-    ("r_wrist", 59.495347, -37.265701, 10.313096, -0.0697565, -0.9614264, 0.2660700, 0.6702064),
-    ("r_wrist", 29.300319, -28.982976, 22.276756, -0.0697565, -0.7909284, 0.6079196, 0.6370452),
-    ("r_wrist", 67.881653, -29.554276, 25.832754, -0.0697565, -0.7510864, 0.6565084, -0.366519),
-    ("r_wrist", 87.167748, -29.771403, 27.606932, -0.0697565, -0.7314731, 0.6782928, 0.750492),
-    ("r_wrist", 38.164115, -16.128382, 33.493895, -0.0697565, -0.4327957, 0.8987891, -0.436332),
-    ("r_wrist", 57.471799, -16.166027, 34.968977, -0.0697565, -0.4186030, 0.9054864, 0.750492),
-    ("r_wrist", 96.036388, -16.230870, 37.891702, -0.0697565, -0.3927874, 0.9169799, -0.296706),
-    ("r_wrist", 28.234706, 0.000000, 36.480468, -0.0697565, -0.0000000, 0.9975641, 0),
-    ("r_wrist", 66.889415, 0.000000, 39.183468, -0.0697565, -0.0000000, 0.9975641, 1.16937),
-    ("r_wrist", 86.210937, 0.000000, 40.534561, -0.0697565, -0.0000000, 0.9975641, 0),
-    ("r_wrist", 38.164115, 16.128382, 33.493895, -0.0697565, 0.4327957, 0.8987891, 0.401426),
-    ("r_wrist", 57.471799, 16.166027, 34.968977, -0.0697565, 0.4186030, 0.9054864, -0.767945),
-    ("r_wrist", 96.036388, 16.230870, 37.891702, -0.0697565, 0.3927874, 0.9169799, 0),
-    ("r_wrist", 29.300319, 28.982976, 22.276756, -0.0697565, 0.7909284, 0.6079196, -0.6719518),
-    ("r_wrist", 67.881653, 29.554276, 25.832754, -0.0697565, 0.7510864, 0.6565084, 0.418879),
-    ("r_wrist", 87.167748, 29.771403, 27.606932, -0.0697565, 0.7314731, 0.6782928, -0.802851),
-    ("r_wrist", 40.260871, 36.397507, 8.252867, -0.0697565, 0.9728688, 0.2205908, 0.523599),
-    ("r_wrist", 59.495347, 37.265701, 10.313096, -0.0697565, 0.9614264, 0.2660700, -0.698132),
-    ("r_wrist", 20.367198, 9.565796, -34.633557, -0.0697565, 0.2655834, -0.9615610, 0.314159),
-    ("r_wrist", 20.367198, -9.565796, -34.633557, -0.0697565, -0.2655834, -0.9615610, -0.226893),
-    ("r_wrist", 38.469142, 32.125303, -18.748784, -0.0697565, 0.8615694, -0.5028242, 0),
-    ("r_wrist", 37.414983, 18.506646, -32.180394, -0.0697565, 0.4973158, -0.8647607, -2.96706),
-    ("r_wrist", 37.414983, -18.506646, -32.180394, -0.0697565, -0.4973158, -0.8647607, 3.10669),
-    ("r_wrist", 38.469142, -32.125303, -18.748784, -0.0697565, -0.8615694, -0.5028242, 0),
-    ("r_wrist", 53.825858, 9.562731, -37.055974, -0.0697565, 0.2492669, -0.9659193, 0.226893),
-    ("r_wrist", 53.825858, -9.562731, -37.055974, -0.0697565, -0.2492669, -0.9659193, -0.279253),
-)
-
-
 #: Default execution noise of a joint (rad): the standard deviation of the Gaussian error between
 #: the commanded and the executed joint target, drawn per joint and per movement.
 #:
@@ -225,19 +145,6 @@ ARM_JOINTS: dict[str, tuple[str, ...]] = {
     "left": ("LShoulderPitch", "LShoulderRoll", "LElbowYaw", "LElbowRoll", "LWristYaw"),
 }
 HEAD_JOINTS: tuple[str, ...] = ("HeadYaw", "HeadPitch")
-
-
-def _modules(part: str, *, mirror: bool = False) -> tuple[TriangleModule, ...]:
-    s = -1.0 if mirror else 1.0
-    return tuple(
-        TriangleModule(
-            centre=(x / 1000.0, s * y / 1000.0, z / 1000.0),
-            normal=(nx, s * ny, nz),
-            theta=s * theta if theta != 0 else 0.0,
-        )
-        for (p, x, y, z, nx, ny, nz, theta) in _TRIANGLES
-        if p == part
-    )
 
 
 def _arm_links(side: str) -> tuple[Link, ...]:
@@ -334,13 +241,13 @@ def build_nao() -> RobotDescription:
         for side in ("r", "l")
     }
     skin = (
-        SkinPartSpec("torso", "torso", (0.0, 0.0, 0.010), _modules("torso")),
-        SkinPartSpec("head", "Head", (0.0, 0.0, 0.010), _modules("head"), group="head"),
+        SkinPartSpec("torso", "torso", (0.0, 0.0, 0.010), skin_modules("torso")),
+        SkinPartSpec("head", "Head", (0.0, 0.0, 0.010), skin_modules("head"), group="head"),
         SkinPartSpec(
             "r_wrist",
             "r_wrist",
             (-0.025, 0.0, 0.0),
-            _modules("r_wrist"),
+            skin_modules("r_wrist"),
             wrist_backing["r"],
             "r_arm",
         ),
@@ -348,7 +255,7 @@ def build_nao() -> RobotDescription:
             "l_wrist",
             "l_wrist",
             (-0.025, 0.0, 0.0),
-            _modules("r_wrist", mirror=True),
+            skin_modules("r_wrist", mirror=True),
             wrist_backing["l"],
             "l_arm",
         ),
@@ -379,7 +286,7 @@ SCRIPT_JOINT_ORDER: tuple[str, ...] = (
 )
 
 # Home postures at which the right pen tip rests on the target skin (script order, then head).
-# Postures for the left hand are these mirrored (see selftouch.simulation.task).
+# Postures for the left hand are these mirrored (:func:`home_angles`).
 HOME_POSTURES: dict[str, dict[str, float]] = {
     "torso": dict(zip(SCRIPT_JOINT_ORDER, (1.48, -0.45, 0.0, -0.1, math.pi / 2), strict=True)),
     "head": {
@@ -491,3 +398,51 @@ DEFAULT_PROJECTION: dict[tuple[str, str], str] = {
     ("l_wrist", "low"): "sleeve",
     ("l_wrist", "high"): "sleeve",
 }
+
+# Joints whose angle changes sign from the right side to the left (mirror in the sagittal plane).
+_MIRRORED = {"ShoulderRoll", "ElbowYaw", "ElbowRoll", "WristYaw", "HeadYaw"}
+
+
+def mirror_part(part: str) -> str:
+    """The skin part on the other side of the body (the wrists swap; torso and head stay)."""
+    return {"r_wrist": "l_wrist", "l_wrist": "r_wrist"}.get(part, part)
+
+
+def home_angles(hand: str, part: str, names: tuple[str, ...]) -> tuple[float, ...]:
+    """Angles (rad) of ``names`` from the right-hand home posture of ``part``, mirrored for the left."""
+    base = HOME_POSTURES[part if hand == "right" else mirror_part(part)]
+    values = []
+    for name in names:
+        if name.startswith("Head"):
+            value = base.get(name, 0.0)
+            values.append(-value if hand == "left" and name == "HeadYaw" else value)
+            continue
+        joint = name[1:]
+        source = name if hand == "right" else {"L": "R", "R": "L"}[name[0]] + joint
+        value = base.get(source, 0.0)
+        values.append(-value if hand == "left" and joint in _MIRRORED else value)
+    return tuple(values)
+
+
+# Camera presets framing each skin part: lookat (m), distance (m), azimuth and elevation (deg).
+CAMERA_VIEWS: dict[str, dict[str, Any]] = {
+    "torso": {"lookat": (0.06, 0.0, 0.07), "distance": 0.45, "azimuth": 195.0, "elevation": -12.0},
+    "head": {"lookat": (0.05, 0.0, 0.17), "distance": 0.38, "azimuth": 160.0, "elevation": -8.0},
+    "r_wrist": {
+        "lookat": (0.12, 0.0, 0.06),
+        "distance": 0.55,
+        "azimuth": 210.0,
+        "elevation": -25.0,
+    },
+    "l_wrist": {
+        "lookat": (0.12, 0.0, 0.06),
+        "distance": 0.55,
+        "azimuth": 150.0,
+        "elevation": -25.0,
+    },
+}
+
+
+def camera_view(part: str) -> dict[str, Any]:
+    """The camera preset framing a skin part: ``lookat`` (m), ``distance`` (m), angles (deg)."""
+    return dict(CAMERA_VIEWS.get(part, CAMERA_VIEWS["torso"]))

@@ -7,8 +7,11 @@ around chosen taxels (the pen tip covers the taxel it touches, so the ring marks
 Taxel colours (:data:`TAXEL_COLOURS`) are the roles of :mod:`selftouch.palette`: idle pale sand,
 other activated taxels orange, the touched taxel green, a goal taxel blue; every marked taxel is
 drawn opaque (also on the see-through arms) and enlarged, the touched one most, and ringed.
-:class:`Overlay` puts the caption and a colour legend inside the requested picture size. ``show`` (:func:`render_outcome`), ``replay``
-(``simulation.replay``) and the Gymnasium env's ``render()`` (``selftouch.gym.scene``) draw with it.
+:class:`~selftouch.simulation.overlay.Overlay` puts the caption and a colour legend inside the
+requested picture size. ``show`` (:func:`selftouch.viewer.show.render_outcome`), ``replay``
+(``selftouch.viewer.video``) and the Gymnasium env's ``render()`` (``selftouch.gym.scene``) draw
+with it; it stays below them all (the gym env is a lower layer than the viewer). The cameras are
+the robot's (:func:`selftouch.robot.nao.camera_view`).
 """
 
 from __future__ import annotations
@@ -17,7 +20,6 @@ import dataclasses
 import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 from types import TracebackType
 from typing import Any
 
@@ -25,19 +27,11 @@ import mujoco
 import numpy as np
 
 from selftouch import palette
-from selftouch.atomic import atomic_file
+from selftouch.robot.nao import camera_view
 from selftouch.simulation.body import Body, ReachOutcome
 from selftouch.simulation.model import build_model, taxel_geom_name
 
-__all__ = [
-    "Ring",
-    "SkinView",
-    "Overlay",
-    "TAXEL_COLOURS",
-    "render_outcome",
-    "visual_model",
-    "camera_view",
-]
+__all__ = ["Ring", "SkinView", "TAXEL_COLOURS", "visual_model"]
 
 #: RGBA of the taxel states (the roles of :mod:`selftouch.palette`).
 TAXEL_COLOURS: dict[str, tuple[float, float, float, float]] = {
@@ -46,33 +40,12 @@ TAXEL_COLOURS: dict[str, tuple[float, float, float, float]] = {
     "touched": palette.RGBA["touched"],
     "goal": palette.RGBA["goal"],
 }
-_VIEWS = {
-    "torso": {"lookat": (0.06, 0.0, 0.07), "distance": 0.45, "azimuth": 195.0, "elevation": -12.0},
-    "head": {"lookat": (0.05, 0.0, 0.17), "distance": 0.38, "azimuth": 160.0, "elevation": -8.0},
-    "r_wrist": {
-        "lookat": (0.12, 0.0, 0.06),
-        "distance": 0.55,
-        "azimuth": 210.0,
-        "elevation": -25.0,
-    },
-    "l_wrist": {
-        "lookat": (0.12, 0.0, 0.06),
-        "distance": 0.55,
-        "azimuth": 150.0,
-        "elevation": -25.0,
-    },
-}
 
 
 def visual_model(body: Body) -> mujoco.MjModel:
     """A copy of ``body``'s MuJoCo model with a visible, non-colliding geom per taxel."""
     options = dataclasses.replace(body.model_options, taxel_visuals=True)
     return build_model(body.robot, options)
-
-
-def camera_view(part: str) -> dict[str, Any]:
-    """The camera preset framing a skin part: ``lookat`` (m), ``distance`` (m), angles (deg)."""
-    return dict(_VIEWS.get(part, _VIEWS["torso"]))
 
 
 @dataclass(frozen=True)
@@ -152,7 +125,7 @@ class SkinView:
         self._alpha = self.model.geom_rgba[:, 3].copy()
         self.paint()
         self.camera = mujoco.MjvCamera()
-        view = {**_VIEWS.get(part, _VIEWS["torso"]), **(view or {})}
+        view = {**camera_view(part), **(view or {})}
         self.camera.lookat[:] = view["lookat"]
         self.camera.distance = view["distance"]
         self.camera.azimuth = view["azimuth"]
@@ -419,185 +392,3 @@ class SkinView:
         trace: TracebackType | None,
     ) -> None:
         self.close()
-
-
-def render_outcome(
-    body: Body,
-    outcome: ReachOutcome,
-    path: str | Path,
-    *,
-    part: str = "torso",
-    width: int = 1200,
-    height: int = 900,
-) -> Path:
-    """A ``width x height`` PNG of the outcome's final posture: taxels by role, caption, legend."""
-    from PIL import Image
-
-    activated = {p: sorted(int(i) for i in v) for p, v in outcome.activated.items() if len(v)}
-    n_active = sum(len(v) for v in activated.values())
-    if outcome.touched:
-        named = "; ".join(f"{p} {', '.join(map(str, v))}" for p, v in activated.items())
-        title = (
-            f"{outcome.mode} reach: touched {outcome.part} taxel {outcome.taxel} with the "
-            f"{outcome.contact_geom}; {n_active} taxel{'s' if n_active != 1 else ''} activated ({named})."
-        )
-    else:
-        title = f"{outcome.mode} reach: no taxel touched."
-    title += " The pens are drawn see-through, the marked taxels enlarged."
-    others = n_active > (1 if outcome.touched else 0)
-    roles = ("touched",) * outcome.touched + ("activated",) * others + ("idle",)
-    overlay = Overlay(
-        width, height, caption=title, legend=palette.legend_items(roles, _SHOW_LABELS)
-    )
-    high = body.config.resolution == "high"  # 2.2-mm pads: marks must show around the tip
-    view_width, view_height = overlay.picture_size
-    with SkinView(body, part=part, width=view_width, height=view_height, pen_alpha=0.12) as view:
-        rings = view.show_outcome(outcome, scale=3.0 if high else 1.8)
-        picture = view.render(rings)
-        if outcome.touched and outcome.part is not None and outcome.taxel is not None:
-            view.show_outcome(outcome, scale=1.0)  # true sizes in the close-up
-            where = body.taxel_world_positions(outcome.part, outcome.final_q)
-            near = where[list(activated.get(outcome.part, [outcome.taxel]))] - where[outcome.taxel]
-            spread = float(np.max(np.linalg.norm(near, axis=1)))  # every activated taxel in view
-            distance = max(0.03 if high else 0.07, (spread + 0.006) / 0.3)
-            _inset(picture, view, outcome.part, outcome.taxel, distance, overlay)
-        pixels = overlay.frame(picture)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with atomic_file(path) as handle:  # unique temporary name, never through a link
-        Image.fromarray(pixels).save(handle, format="PNG")
-    return path
-
-
-def _inset(
-    picture: np.ndarray, view: SkinView, part: str, taxel: int, distance: float, overlay: Overlay
-) -> None:
-    """Paste a close-up of the touched taxel (arms hidden) into the picture's top-right corner."""
-    from PIL import Image, ImageDraw
-
-    height, width = picture.shape[:2]
-    side = max(16, min(width, height) * 2 // 5)
-    closeup = view.render_closeup(part, taxel, width=side, height=side, distance=distance)
-    image = Image.fromarray(closeup)
-    draw = ImageDraw.Draw(image)
-    label = "close-up, arm hidden"
-    draw.rectangle((0, 0, 10 + overlay.font.getlength(label), overlay.line + 4), fill=(255,) * 3)
-    draw.rectangle((0, 0, side - 1, side - 1), outline=(40, 40, 40), width=2)
-    draw.text((5, 3), label, fill=(0, 0, 0), font=overlay.font)
-    picture[4 : 4 + side, width - side - 4 : width - 4] = np.asarray(image)
-
-
-_SHOW_LABELS = {
-    "touched": "reported (touched) taxel, ringed",
-    "activated": "other activated taxels",
-}
-
-
-class Overlay:
-    """Text above, a colour legend and a caption below a picture, all inside ``width x height``.
-
-    The picture area is what is left (:attr:`picture_size`): render at that size, then
-    :meth:`frame` returns the ``(height, width, 3)`` uint8 image of exactly the requested size.
-    Text is DejaVu Sans (the font matplotlib ships), wrapped to the width.
-
-    Args:
-        width: the frame's width in pixels.
-        height: the frame's height in pixels.
-        header_lines: lines of text above the picture (each cut to the width).
-        caption: text under the legend (wrapped).
-        legend: ``(rgb 0-255, label)`` swatches in a band under the picture
-            (:func:`selftouch.palette.legend_items`).
-    """
-
-    def __init__(
-        self,
-        width: int,
-        height: int,
-        *,
-        header_lines: int = 0,
-        caption: str = "",
-        legend: Sequence[tuple[tuple[int, int, int], str]] = (),
-    ) -> None:
-        from PIL import ImageFont
-
-        size = max(9, round(min(width, 1.4 * height) / 52))
-        try:
-            from matplotlib import font_manager
-
-            path = font_manager.findfont(font_manager.FontProperties(family="DejaVu Sans"))
-            self.font: Any = ImageFont.truetype(path, size)
-        except (ImportError, OSError, ValueError):
-            self.font = ImageFont.load_default(size)
-        self.width, self.height, self.line = width, height, round(size * 1.35)
-        self.header_lines = header_lines
-        self.caption = self._wrap(caption)
-        self.legend = self._legend_rows(legend)
-        self.top = header_lines * self.line + (self.line // 2 if header_lines else 0)
-        below = len(self.legend) + len(self.caption)
-        self.bottom = below * self.line + (self.line // 2 if below else 0)
-        if height - self.top - self.bottom < height // 3:
-            raise ValueError(
-                f"A {width} x {height} picture leaves too little room under its text; "
-                f"ask for a larger height (or width)."
-            )
-
-    @property
-    def picture_size(self) -> tuple[int, int]:
-        """``(width, height)`` in pixels of the picture between the header and the legend."""
-        return self.width, self.height - self.top - self.bottom
-
-    def _wrap(self, text: str) -> list[str]:
-        lines: list[str] = []
-        for paragraph in text.splitlines():
-            line = ""
-            for word in paragraph.split():
-                trial = f"{line} {word}".strip()
-                if line and self.font.getlength(trial) > self.width - 12:
-                    lines.append(line)
-                    line = word
-                else:
-                    line = trial
-            lines.append(line)
-        return [line for line in lines if line]
-
-    def _legend_rows(
-        self, items: Sequence[tuple[tuple[int, int, int], str]]
-    ) -> list[list[tuple[tuple[int, int, int], str, int]]]:
-        """The swatches laid out in rows: ``(rgb, label, x)`` each."""
-        rows: list[list[tuple[tuple[int, int, int], str, int]]] = []
-        x = 6
-        swatch = self.line
-        for rgb, label in items:
-            advance = swatch + int(self.font.getlength(label)) + swatch
-            if not rows or (x + advance > self.width - 6 and rows[-1]):
-                rows.append([])
-                x = 6
-            rows[-1].append((rgb, label, x))
-            x += advance
-        return rows
-
-    def frame(self, picture: np.ndarray, header: Sequence[str] = ()) -> np.ndarray:
-        """The full frame: ``picture`` (of :attr:`picture_size`) with the text and the legend."""
-        from PIL import Image, ImageDraw
-
-        canvas = Image.new("RGB", (self.width, self.height), (255, 255, 255))
-        canvas.paste(Image.fromarray(picture), (0, self.top))
-        draw = ImageDraw.Draw(canvas)
-        y = self.line // 4
-        for text in list(header)[: self.header_lines]:
-            while text and self.font.getlength(text) > self.width - 12:
-                text = text[:-2] + "\N{HORIZONTAL ELLIPSIS}"
-            draw.text((6, y), text, fill=(0, 0, 0), font=self.font)
-            y += self.line
-        y = self.top + picture.shape[0] + self.line // 4
-        box = round(0.62 * self.line)
-        for row in self.legend:
-            for rgb, label, x in row:
-                y0 = y + (self.line - box) // 2 - self.line // 8
-                draw.rectangle((x, y0, x + box, y0 + box), fill=rgb, outline=(60, 60, 60))
-                draw.text((x + box + self.line // 3, y), label, fill=(0, 0, 0), font=self.font)
-            y += self.line
-        for text in self.caption:
-            draw.text((6, y), text, fill=(60, 60, 60), font=self.font)
-            y += self.line
-        return np.asarray(canvas)

@@ -21,10 +21,10 @@ from selftouch.robot.nao import (
     DEFAULT_MOTOR_NOISE,
     DEFAULT_PROJECTION,
     HEAD_JOINTS,
-    HOME_POSTURES,
     NAO,
     PROJECTIONS,
     TORSO_TEST_GRID,
+    home_angles,
 )
 from selftouch.simulation.body import (
     BODY_VERSION,
@@ -55,7 +55,6 @@ Hand = Literal["right", "left"]
 HAND_ROLES: frozenset[str] = frozenset({"tip", "pen", "hand", "casing", "skin"})
 #: Version of the task's behaviour (body, projections, touch rule); saved with every result.
 TASK_VERSION = f"{BODY_VERSION}/task-1"
-_MIRRORED = {"ShoulderRoll", "ElbowYaw", "ElbowRoll", "WristYaw", "HeadYaw"}
 _HANDS = Options(tuple(ARM_JOINTS))
 _PARTS = Options(NAO.part_names)
 _MODES = Options(("fast", "physical"))
@@ -72,24 +71,9 @@ def _check(owner: str, name: str, value: Any, constraint: Constraint) -> None:
         )
 
 
-def _mirror_part(part: str) -> str:
-    return {"r_wrist": "l_wrist", "l_wrist": "r_wrist"}.get(part, part)
-
-
 def _home_for(hand: Hand, part: str, names: tuple[str, ...]) -> np.ndarray:
     """A posture for ``names`` from the right-hand home posture of ``part``, mirrored for the left."""
-    base = HOME_POSTURES[part if hand == "right" else _mirror_part(part)]
-    values = []
-    for name in names:
-        if name.startswith("Head"):
-            value = base.get(name, 0.0)
-            values.append(-value if hand == "left" and name == "HeadYaw" else value)
-            continue
-        joint = name[1:]
-        source = name if hand == "right" else {"L": "R", "R": "L"}[name[0]] + joint
-        value = base.get(source, 0.0)
-        values.append(-value if hand == "left" and joint in _MIRRORED else value)
-    return np.array(values)
+    return np.array(home_angles(hand, part, names))
 
 
 def test_taxels(part: str, skin: SkinPart) -> tuple[int, ...]:

@@ -9,8 +9,9 @@ exploit rule: the stored command whose observation is nearest the target
 noise generator (``--seed``): with execution noise the replay may touch other taxels than the saved
 evaluation did, and the video says so. Whole-body and toy-body experiments are refused.
 
-This module is the command-line layer: it reads results (``experiments``) and the learner's
-database (``exploration``) and hands plain commands to ``simulation.replay``.
+This module reads results (``experiments``) and the saved database (``exploration.Database``, for
+the nearest-observation rule) and hands plain commands to ``viewer.video``; its options are
+``cli.replay``'s.
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ if TYPE_CHECKING:  # NumPy is imported where it is used: the parser imports this
 
 from selftouch import palette
 
-__all__ = ["ReplayPlan", "replay_plan", "ReplayRefused", "add_commands"]
+__all__ = ["ReplayPlan", "replay_plan", "ReplayRefused", "replay_command"]
 
 #: The saved final test's status of a test taxel -> its role in :mod:`selftouch.palette`.
 _STATUS_ROLE = {"exact": "touched", "error": "activated", "unreached": "unreached"}
@@ -43,7 +44,6 @@ _LEGEND = palette.legend_items(
         "goal": "ring: the target",
     },
 )
-_MAX_EXPLORATION = 10_000
 
 
 class ReplayRefused(Exception):
@@ -248,7 +248,7 @@ def _movements(plan: ReplayPlan, exploration: int) -> list[Any]:
     """The exploration touches (sped up), then one learned reach per test taxel."""
     import numpy as np
 
-    from selftouch.simulation.replay import ReplayMovement
+    from selftouch.viewer.video import ReplayMovement
 
     moves = []
     size = len(plan.database_q)
@@ -303,13 +303,14 @@ def _colours(plan: ReplayPlan, n_taxels: int) -> np.ndarray:
     return rgba
 
 
-def _cmd_replay(args: argparse.Namespace) -> int:
+def replay_command(args: argparse.Namespace) -> int:
+    """``selftouch replay``: write the video of ``args``; the exit code."""
     import numpy as np
 
     from selftouch.experiments.results import read_experiment
-    from selftouch.simulation.replay import VideoConfig, replay_video
     from selftouch.simulation.task import TASK_VERSION
     from selftouch.validation import ParameterError
+    from selftouch.viewer.video import VideoConfig, replay_video
 
     def error(message: str) -> int:
         print(f"selftouch replay: error: {message}", file=sys.stderr)
@@ -390,58 +391,3 @@ def _progress(done: int, total: int) -> None:
     """A one-line progress count on a terminal."""
     end = "\n" if done == total else ""
     print(f"\rselftouch replay: movement {done}/{total}", end=end, file=sys.stderr, flush=True)
-
-
-def add_commands(subparsers: argparse._SubParsersAction) -> None:
-    """Add the ``replay`` subcommand."""
-    from selftouch.simulation.cli import _int_in, add_size_options
-
-    replay = subparsers.add_parser(
-        "replay",
-        help="a video (GIF or MP4) of a trial's learned reaches to the test taxels",
-        description="Replay what a trial learned, from its saved results only: for each test "
-        "taxel the stored command whose observation is nearest (the learner's exploit rule, on "
-        "the database at the final checkpoint), executed anew on the body with seeded motor "
-        "noise, rendered headless (MUJOCO_GL=egl). Test taxels are coloured by the saved final "
-        "test: green exact, orange another taxel, red unreached (a legend under every frame). The replay is a new execution: "
-        "with motor noise it may touch other taxels than the saved test. Whole-body and toy-body "
-        "experiments are not replayed. An .mp4 needs pip install 'selftouch[video]'.",
-    )
-    replay.add_argument("results", type=Path, metavar="RESULTS", help="results directory")
-    replay.add_argument(
-        "--experiment",
-        default=None,
-        metavar="NAME",
-        help="experiment name (a directory in RESULTS; default: the only one)",
-    )
-    replay.add_argument(
-        "--trial", type=_int_in(0, 999_999), default=0, help="trial index (default 0)"
-    )
-    replay.add_argument(
-        "--out",
-        type=Path,
-        default=Path("selftouch-replay.gif"),
-        help=".gif or .mp4 file (default selftouch-replay.gif)",
-    )
-    replay.add_argument(
-        "--exploration",
-        type=_int_in(0, _MAX_EXPLORATION),
-        default=0,
-        metavar="N",
-        help="first replay N of the touches stored while exploring, spread over the learning "
-        "order, at 4x speed (default 0; misses are not saved, so only touches can be replayed)",
-    )
-    replay.add_argument(
-        "--seed",
-        type=_int_in(0, 2**63 - 1),
-        default=0,
-        help="seed of the replay's motor-noise generator (default 0)",
-    )
-    add_size_options(replay, 640, 480)
-    replay.add_argument(
-        "--fps",
-        type=_int_in(1, 50),
-        default=25,
-        help="frames per second (default 25: physical movements in real time)",
-    )
-    replay.set_defaults(func=_cmd_replay)

@@ -1,4 +1,5 @@
-"""Body commands of the ``selftouch`` CLI: ``skin``, ``reach``, ``show``, ``view``."""
+"""Body commands of the ``selftouch`` CLI: ``skin``, ``reach``, ``show``, ``view`` (the last two draw
+with :mod:`selftouch.viewer`)."""
 
 from __future__ import annotations
 
@@ -6,15 +7,13 @@ import argparse
 import csv
 import json
 import math
-import os
 import re
 import sys
-import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from selftouch.cli_spec import load_table
+from selftouch.cli.spec import load_table
 
 if TYPE_CHECKING:
     import numpy as np
@@ -24,7 +23,7 @@ if TYPE_CHECKING:
 
 __all__ = ["add_commands", "parse_posture"]
 
-# The parser reads the Nao's parts, projections and noise from the CLI table (``cli_spec``), so
+# The parser reads the Nao's parts, projections and noise from the CLI table (``cli.spec``), so
 # that ``--help`` imports neither NumPy nor the body; the handlers import what they use.
 _TABLE = load_table()
 _PARTS = tuple(_TABLE["nao_parts"])
@@ -394,7 +393,7 @@ def _cmd_show(args: argparse.Namespace) -> int:
     problem = _check_out(args.out)
     if problem is not None:
         return _error("show", problem)
-    from selftouch.simulation.render import render_outcome
+    from selftouch.viewer.show import render_outcome
 
     result = _outcome_records(args, "show", 1)
     if isinstance(result, int):
@@ -417,77 +416,14 @@ def _cmd_show(args: argparse.Namespace) -> int:
 
 
 def _cmd_view(args: argparse.Namespace) -> int:
-    if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
-        return _error(
-            "view",
-            "no display (DISPLAY and WAYLAND_DISPLAY are unset): the interactive viewer needs "
-            "a screen; 'selftouch show' and 'selftouch replay' render headless.",
-        )
-    try:
-        import mujoco
-        import mujoco.viewer
-    except Exception as error:  # noqa: BLE001 - e.g. no GLFW: reported, not traced
-        return _error("view", f"the MuJoCo viewer is not available ({error}).")
-    problem = _window_problem()
-    if problem is not None:  # the viewer would print GLFW errors and end the process itself
-        return _error("view", f"the MuJoCo viewer cannot open a window: {problem}.")
-    from selftouch.simulation.render import camera_view, visual_model
+    from selftouch.viewer.interactive import run_viewer, viewer_problem
 
+    problem = viewer_problem()
+    if problem is not None:
+        return _error("view", problem)
     result = _outcome_records(args, "view", 1)
     if isinstance(result, int):
         return result
     task, outcomes, _ = result
-    body = task.body
-    model = visual_model(body)
-    data = mujoco.MjData(model)
-    qadr = [model.jnt_qposadr[model.joint(n).id] for n in body.joint_names]
-    data.qpos[qadr] = outcomes[0].final_q
-    data.ctrl[:] = outcomes[0].target_q  # the servos hold the target
-    mujoco.mj_forward(model, data)
-    try:
-        viewer = mujoco.viewer.launch_passive(model, data)
-    except Exception as error:  # noqa: BLE001 - no OpenGL context, a remote display, ...
-        return _error("view", f"the MuJoCo viewer failed to start ({error}).")
-    print("selftouch view: close the window (or press Ctrl-C) to end.", file=sys.stderr)
-    view = camera_view(args.part)
-    try:
-        with viewer.lock():
-            viewer.cam.lookat[:] = view["lookat"]
-            viewer.cam.distance = view["distance"]
-            viewer.cam.azimuth = view["azimuth"]
-            viewer.cam.elevation = view["elevation"]
-        while viewer.is_running():  # the simulation goes on in real time
-            begin = time.perf_counter()
-            with viewer.lock():
-                mujoco.mj_step(model, data, nstep=10)
-            viewer.sync()
-            time.sleep(max(0.0, 10 * model.opt.timestep - (time.perf_counter() - begin)))
-    except KeyboardInterrupt:
-        pass
-    finally:  # let the viewer's thread end before the interpreter (and GLFW) does
-        viewer.close()
-        deadline = time.perf_counter() + 5.0
-        while viewer.m is not None and time.perf_counter() < deadline:
-            time.sleep(0.05)
-    return 0
-
-
-def _window_problem() -> str | None:
-    """Why GLFW cannot open an OpenGL window on this display, or ``None`` if it can."""
-    import glfw
-
-    display = os.environ.get("WAYLAND_DISPLAY") or os.environ.get("DISPLAY")
-    reporting = glfw.ERROR_REPORTING
-    glfw.ERROR_REPORTING = "ignore"
-    try:
-        if not glfw.init():
-            return f"GLFW cannot connect to display {display!r}"
-        glfw.window_hint(glfw.VISIBLE, glfw.FALSE)
-        window = glfw.create_window(64, 64, "selftouch", None, None)
-        if not window:
-            return f"no OpenGL window on display {display!r}"
-        glfw.destroy_window(window)
-        return None
-    finally:
-        glfw.terminate()
-        glfw.ERROR_REPORTING = reporting
+    failed = run_viewer(task.body, outcomes[0], args.part)
+    return 0 if failed is None else _error("view", failed)

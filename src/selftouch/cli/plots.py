@@ -3,7 +3,7 @@
 The main CLI (``selftouch.cli``) calls :func:`add_commands` with its sub-parser collection; each
 sub-command stores its handler as ``func`` in the parsed namespace, and the handler returns the exit
 code (0 success, 2 bad results directory or argument). This module also runs on its own:
-``python -m selftouch.plots.cli plot RESULTS``.
+``python -m selftouch.cli.plots plot RESULTS``.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from .load import Results
+    from selftouch.plots.load import Results
 
 __all__ = ["add_commands", "plot_command", "report_command", "main"]
 
@@ -43,8 +43,8 @@ def _print_notes(results: Results) -> None:
 
 def plot_command(args: argparse.Namespace) -> int:
     """Draw every figure of ``args.results`` into ``RESULTS/figures/``; print the paths."""
-    from .draw import plot_results
-    from .load import ResultsError, load_results
+    from selftouch.plots.draw import plot_results
+    from selftouch.plots.load import ResultsError, load_results
 
     try:
         results = load_results(args.results)
@@ -61,8 +61,8 @@ def plot_command(args: argparse.Namespace) -> int:
 
 def report_command(args: argparse.Namespace) -> int:
     """Write the report of ``args.results`` (drawing missing figures); print its path."""
-    from .load import ResultsError, load_results
-    from .report import write_report
+    from selftouch.plots.load import ResultsError, load_results
+    from selftouch.plots.report import write_report
 
     out = args.out
     if out is not None and Path(out).is_dir():
@@ -85,7 +85,7 @@ def report_command(args: argparse.Namespace) -> int:
 
 def add_commands(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``plot``, ``report`` and ``replay`` sub-commands to the main CLI's sub-parsers."""
-    from selftouch.plots.replay import add_commands as add_replay_commands
+    from selftouch.cli.replay import add_commands as add_replay_commands
 
     add_replay_commands(subparsers)
     p = subparsers.add_parser(

@@ -1,13 +1,13 @@
-"""Writes ``cli_table.json``: what the ``selftouch`` parser needs from the heavy modules, as data.
+"""Writes ``cli/table.json``: what the ``selftouch`` parser needs from the heavy modules, as data.
 
 Building the parser must not import the experiment config, the strategy registries or the body
 (they pull in NumPy, MuJoCo, cma and SciPy: seconds before ``--help`` answers). So the parser reads
-``selftouch/cli_table.json``, which this module computes from the real registries: every
+``selftouch/cli/table.json``, which this module computes from the real registries: every
 ExperimentConfig field's option (flags, group, type, choices, help), the strategy and study preset
 names, the Nao's skin parts and projections and the execution defaults. A test checks that the file
 equals what :func:`compute` gives; after changing a config field, a strategy or a preset, run::
 
-    python -m selftouch.cli_spec    # rewrites src/selftouch/cli_table.json
+    python -m selftouch.cli.spec    # rewrites src/selftouch/cli/table.json
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from typing import Any
 __all__ = ["TABLE_PATH", "load_table", "option_name", "compute", "render", "main"]
 
 #: The generated table, read by ``selftouch.cli`` (package data).
-TABLE_PATH = Path(__file__).with_name("cli_table.json")
+TABLE_PATH = Path(__file__).with_name("table.json")
 
 #: ExperimentConfig fields whose option is not ``--<field-name>``.
 RENAMED = {"n_trials": "--trials", "n_iterations": "--iterations"}
@@ -128,12 +128,12 @@ def compute() -> dict[str, Any]:
 
 
 def render(table: dict[str, Any]) -> str:
-    """The table as the text of ``cli_table.json``."""
+    """The table as the text of ``cli/table.json``."""
     return json.dumps(table, indent=1, ensure_ascii=False) + "\n"
 
 
 def main() -> int:
-    """Rewrite ``cli_table.json`` from the registries; print whether it changed."""
+    """Rewrite ``cli/table.json`` from the registries; print whether it changed."""
     text = render(compute())
     old = TABLE_PATH.read_text(encoding="utf-8") if TABLE_PATH.exists() else None
     if old == text:

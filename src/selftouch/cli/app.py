@@ -1,10 +1,10 @@
 """The ``selftouch`` command line: ``run``, ``study`` (and ``plot``, ``report``, ``skin``, ...).
 
 Other subpackages add their subcommands through a hook ``add_commands(subparsers)`` in
-``selftouch.plots.cli`` and ``selftouch.simulation.cli``; each subcommand sets ``func`` (a callable
+``selftouch.cli.plots`` and ``selftouch.cli.body``; each subcommand sets ``func`` (a callable
 ``(args) -> int``) with ``parser.set_defaults(func=...)``. Building the parser imports nothing heavy:
-what it needs from the config, the registries and the body comes from ``cli_table.json``
-(:mod:`selftouch.cli_spec`); the command functions import what they use.
+what it needs from the config, the registries and the body comes from ``cli/table.json``
+(:mod:`selftouch.cli.spec`); the command functions import what they use.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
-from selftouch.cli_spec import load_table, option_name
+from selftouch.cli.spec import load_table, option_name
 
 __all__ = ["main", "build_parser"]
 
@@ -63,7 +63,7 @@ def _add_experiment_options(parser: argparse.ArgumentParser, *, study: bool) -> 
         "strategy": "strategy (each parameter defaults to the strategy preset's value)",
         "budget": "trials and evaluation",
     }
-    from selftouch.cli_execution import strict_float, strict_int
+    from selftouch.cli.execution import strict_float, strict_int
 
     types = {"int": strict_int, "float": strict_float, "bool": _parse_bool, "cells": _parse_cells}
     groups: dict[str, argparse._ArgumentGroup] = {}
@@ -82,8 +82,8 @@ def _add_experiment_options(parser: argparse.ArgumentParser, *, study: bool) -> 
 
 
 def _add_execution_options(parser: argparse.ArgumentParser) -> None:
-    """Options of how and where trials run and where results go (``cli_execution``)."""
-    from selftouch.cli_execution import add_execution_options
+    """Options of how and where trials run and where results go (``cli.execution``)."""
+    from selftouch.cli.execution import add_execution_options
 
     add_execution_options(parser)
 
@@ -185,8 +185,8 @@ def build_parser() -> argparse.ArgumentParser:
     check.add_argument("results", type=Path, metavar="RESULTS", help="results directory")
     check.set_defaults(func=_cmd_check)
 
-    from selftouch.plots.cli import add_commands as add_plot_commands
-    from selftouch.simulation.cli import add_commands as add_body_commands
+    from selftouch.cli.body import add_commands as add_body_commands
+    from selftouch.cli.plots import add_commands as add_plot_commands
 
     add_plot_commands(subparsers)
     add_body_commands(subparsers)
@@ -311,8 +311,8 @@ def _cmd_study(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int
 
 
 def _execute(args: argparse.Namespace, parser: argparse.ArgumentParser, study: Any) -> int:
-    """Run ``study`` as the execution options say (checks, failures, signals: ``cli_execution``)."""
-    from selftouch.cli_execution import execute
+    """Run ``study`` as the execution options say (checks, failures, signals: ``cli.execution``)."""
+    from selftouch.cli.execution import execute
 
     return execute(args, parser, study)
 
@@ -326,7 +326,7 @@ def _version() -> str:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``selftouch`` command; returns the exit code."""
-    from selftouch.cli_execution import Terminated, sigterm_as_interrupt
+    from selftouch.cli.execution import Terminated, sigterm_as_interrupt
 
     parser = build_parser()
     try:

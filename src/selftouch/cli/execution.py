@@ -61,7 +61,7 @@ def strict_float(text: str) -> float:
 
 def add_execution_options(parser: argparse.ArgumentParser) -> None:
     """Options of how and where trials run and where results go."""
-    from selftouch.cli_spec import load_table
+    from selftouch.cli.spec import load_table
 
     table = load_table()
     scheduler_timeout, worker_timeout = table["scheduler_timeout"], table["worker_timeout"]

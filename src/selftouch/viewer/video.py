@@ -26,7 +26,8 @@ import numpy as np
 
 from selftouch import palette
 from selftouch.atomic import atomic_file, reserve_temporary
-from selftouch.simulation.render import Overlay, Ring, SkinView
+from selftouch.simulation.overlay import Overlay
+from selftouch.simulation.render import Ring, SkinView
 from selftouch.simulation.task import SelfTouchTask
 from selftouch.validation import Anything, Interval, ParameterError, param, validate_fields
 
