@@ -7,7 +7,12 @@ A *body task* is a body (the Nao in MuJoCo, or a toy arm) together with one targ
 - :class:`ObservationSpace`: the 2-D goal space of the target part: goal bounds, the projected taxel
   positions, the test taxels used for evaluation and the metric between taxels;
 - :meth:`Environment.execute`: run one movement to a joint target and return a :class:`Touch` on the
-  target part, or ``None`` for a *miss* (a movement that touched no taxel of the target part).
+  target part, or ``None`` for a *miss* (a movement that touched no taxel of the target part);
+  :attr:`Environment.version`: the version of the task's behaviour, saved with every result.
+
+A body with several goal spaces (the whole body: each hand on each part) is a
+:class:`ModularEnvironment` of :class:`GoalModule` s, as the modular learner
+(``selftouch.exploration.modular``) sees it.
 
 Nothing here imports MuJoCo: exploration code depends on this module only.
 """
@@ -15,12 +20,22 @@ Nothing here imports MuJoCo: exploration code depends on this module only.
 from __future__ import annotations
 
 import numbers
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Literal, Protocol, runtime_checkable
 
 import numpy as np
 
-__all__ = ["ActionSpace", "ObservationSpace", "Touch", "Environment", "Metric", "real_array"]
+__all__ = [
+    "ActionSpace",
+    "ObservationSpace",
+    "Touch",
+    "Environment",
+    "GoalModule",
+    "ModularEnvironment",
+    "Metric",
+    "real_array",
+]
 
 Metric = Literal["euclidean", "graph"]
 
@@ -277,10 +292,56 @@ class Environment(Protocol):
     action_space: ActionSpace
     observation_space: ObservationSpace
 
+    @property
+    def version(self) -> str | int:
+        """Version of the task's behaviour, saved with every result (bumped when it changes)."""
+        ...
+
     def execute(self, q: np.ndarray) -> Touch | None:
         """Run one movement to joint target ``q`` (rad); return the touch or ``None`` (a miss)."""
         ...
 
     def execute_batch(self, qs: np.ndarray) -> list[Touch | None]:
         """Run ``(n, motor_dim)`` movements, independent of each other; one result per row."""
+        ...
+
+
+@dataclass(frozen=True, order=True)
+class GoalModule:
+    """One goal space: a skin part as reached by one hand.
+
+    Args:
+        hand: the acting hand (its arm, and the neck if the task moves it, make the command).
+        part: the target skin part.
+    """
+
+    hand: str
+    part: str
+
+    @property
+    def name(self) -> str:
+        """``"<hand>-<part>"``, e.g. ``"right-l_wrist"``."""
+        return f"{self.hand}-{self.part}"
+
+
+@runtime_checkable
+class ModularEnvironment(Protocol):
+    """A body with several goal spaces, as the modular learner sees it."""
+
+    modules: tuple[GoalModule, ...]
+
+    def action_space(self, module: GoalModule) -> ActionSpace:
+        """The command space of the module's hand; ``home`` is the module's own home posture."""
+        ...
+
+    def observation_space(self, module: GoalModule) -> ObservationSpace:
+        """The goal space of the module's part."""
+        ...
+
+    def execute(self, hand: str, q: np.ndarray) -> Mapping[str, Touch]:
+        """One movement of ``hand`` to ``q`` (rad): the touch it made on every part it touched."""
+        ...
+
+    def execute_batch(self, hand: str, qs: np.ndarray) -> list[Mapping[str, Touch]]:
+        """``(n, motor_dim)`` independent movements of ``hand``; one result per row."""
         ...

@@ -183,7 +183,7 @@ class Agent:
         if not isinstance(env, Environment):
             raise TypeError(
                 f"Agent needs a selftouch.interface.Environment (action_space, observation_space, "
-                f"execute, execute_batch); got {type(env).__name__}."
+                f"version, execute, execute_batch); got {type(env).__name__}."
             )
         self.env = env
         self.strategy = strategy

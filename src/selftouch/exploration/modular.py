@@ -48,13 +48,19 @@ and the exploration library only (never on MuJoCo).
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Literal, Protocol, runtime_checkable
+from typing import Literal
 
 import numpy as np
 
-from selftouch.interface import ActionSpace, ObservationSpace, Touch
+from selftouch.interface import (
+    ActionSpace,
+    GoalModule,
+    ModularEnvironment,
+    ObservationSpace,
+    Touch,
+)
 
 from .agent import run_steps
 from .bootstrap import Bootstrap
@@ -82,47 +88,6 @@ __all__ = [
     "get_modular_strategy",
     "modular_strategy_names",
 ]
-
-
-@dataclass(frozen=True, order=True)
-class GoalModule:
-    """One goal space: a skin part as reached by one hand.
-
-    Args:
-        hand: the acting hand (its arm, and the neck if the task moves it, make the command).
-        part: the target skin part.
-    """
-
-    hand: str
-    part: str
-
-    @property
-    def name(self) -> str:
-        """``"<hand>-<part>"``, e.g. ``"right-l_wrist"``."""
-        return f"{self.hand}-{self.part}"
-
-
-@runtime_checkable
-class ModularEnvironment(Protocol):
-    """A body with several goal spaces, as the modular learner sees it."""
-
-    modules: tuple[GoalModule, ...]
-
-    def action_space(self, module: GoalModule) -> ActionSpace:
-        """The command space of the module's hand; ``home`` is the module's own home posture."""
-        ...
-
-    def observation_space(self, module: GoalModule) -> ObservationSpace:
-        """The goal space of the module's part."""
-        ...
-
-    def execute(self, hand: str, q: np.ndarray) -> Mapping[str, Touch]:
-        """One movement of ``hand`` to ``q`` (rad): the touch it made on every part it touched."""
-        ...
-
-    def execute_batch(self, hand: str, qs: np.ndarray) -> list[Mapping[str, Touch]]:
-        """``(n, motor_dim)`` independent movements of ``hand``; one result per row."""
-        ...
 
 
 @dataclass(frozen=True, eq=False)

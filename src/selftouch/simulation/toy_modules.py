@@ -9,7 +9,7 @@ inner band and the tip on the outer one). The modules are ``(hand, "outer")`` an
 ``(hand, "inner")`` for every hand; a module's home posture puts the tip on the middle taxel of its
 band. With ``motor_noise`` > 0 every executed command gets Gaussian noise (std in rad per joint,
 clipped to the limits) from the body's own generator. It implements
-:class:`selftouch.exploration.modular.ModularEnvironment` without importing it (no MuJoCo either).
+:class:`selftouch.interface.ModularEnvironment` (no MuJoCo either).
 """
 
 from __future__ import annotations
@@ -57,7 +57,7 @@ class ToyModularBody:
         motor_noise: float = 0.0,
         rng: np.random.Generator | None = None,
     ) -> None:
-        from selftouch.exploration.modular import GoalModule
+        from selftouch.interface import GoalModule
 
         if not hands or len(set(hands)) != len(hands) or not all(isinstance(h, str) for h in hands):
             raise ParameterError(

@@ -83,7 +83,7 @@ class WholeBodyTask:
         goal_padding: float = 1.0,
         rng: np.random.Generator | None = None,
     ) -> None:
-        from selftouch.exploration.modular import GoalModule
+        from selftouch.interface import GoalModule
 
         if not hands or len(set(hands)) != len(hands) or any(h not in HANDS for h in hands):
             raise ParameterError(
