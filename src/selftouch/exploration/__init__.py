@@ -12,21 +12,18 @@ Depends on :mod:`selftouch.interface` only (never on MuJoCo).
 from .agent import Agent, StepRecord
 from .bootstrap import Bootstrap, BootstrapConfig
 from .database import Database
-from .discretized_progress import DiscretizedProgress
+from .discretized_progress import DiscretizedProgress, DiscretizedProgressConfig
 from .interest import (
-    DiscretizedProgressConfig,
-    InterestConfig,
     InterestModel,
     RandomGoalBabbling,
     RandomGoalConfig,
     RandomMotorBabbling,
     RandomMotorConfig,
-    SaggRiacConfig,
-    make_interest_model,
 )
+from .interest_models import InterestConfig, make_interest_model
 from .modular import ModularAgent as ModularAgent
 from .optimization import DirectOptimization, DirectOptimizationConfig, DirectOptimizationResult
-from .sagg_riac import SaggRiac
+from .sagg_riac import SaggRiac, SaggRiacConfig
 from .sensorimotor import LWLRForward, NearestNeighborInverse, NearestNeighborInverseConfig
 from .strategies import (
     INTEREST_CONFIGS,

@@ -32,7 +32,8 @@ from selftouch.interface import Environment, Touch
 
 from .bootstrap import Bootstrap
 from .database import Database
-from .interest import InterestModel, make_interest_model
+from .interest import InterestModel
+from .interest_models import make_interest_model
 from .optimization import DirectOptimization
 from .sensorimotor import NearestNeighborInverse
 from .strategies import StrategyConfig

@@ -1,7 +1,7 @@
 """Discretized progress (DGB): goals drawn from the cells of the goal space with the most progress.
 
 Explauto 1.4's ``DiscretizedProgress``, rule for rule (``docs/exploration.md``); the config is
-:class:`~selftouch.exploration.interest.DiscretizedProgressConfig`.
+:class:`DiscretizedProgressConfig`.
 """
 
 from __future__ import annotations
@@ -9,14 +9,57 @@ from __future__ import annotations
 import bisect
 import math
 from collections import deque
+from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
-from selftouch.validation import ParameterError
+from selftouch.validation import (
+    Interval,
+    Options,
+    ParameterError,
+    Sequence_,
+    param,
+    validate_fields,
+)
 
-from .interest import DiscretizedProgressConfig, InterestModel
+from .interest import InterestModel
 
-__all__ = ["DiscretizedProgress"]
+__all__ = ["DiscretizedProgressConfig", "DiscretizedProgress"]
+
+
+@dataclass(frozen=True, kw_only=True)
+class DiscretizedProgressConfig:
+    """Discretized progress (DGB), Explauto 1.4 rules."""
+
+    kind: Literal["discretized_progress"] = param(
+        "discretized_progress", constraint=Options(("discretized_progress",)), doc="model tag"
+    )
+    """Tag naming the interest model (used to read configs back from plain data)."""
+
+    cells: tuple[int, ...] = param(
+        (15, 15),
+        constraint=Sequence_(Interval(int, 1, 4096), min_len=1, max_len=8),
+        doc="cells per axis",
+    )
+    """Number of cells along each observation axis (``(m, n)`` for a 2-D goal space)."""
+
+    window: int = param(10, constraint=Interval(int, 2, 1000), doc="FIFO length")
+    """Length of each cell's competence FIFO (Explauto ``win_size``: 10). Interest compares the
+    means of its older ``window // 2`` and newer ``window - window // 2`` entries."""
+
+    eps: float = param(0.1, constraint=Interval(float, 0.0, 1.0), doc="random-cell probability")
+    """Probability of a uniformly random cell instead of one drawn by interest (scripts: 0.1,
+    Explauto default 0.3)."""
+
+    novelty: Literal["explauto", "first_reach"] = param(
+        "explauto", constraint=Options(("explauto", "first_reach")), doc="novelty rule"
+    )
+    """When the reached cell gets a novelty entry 1.0. ``"explauto"`` (the code): when its FIFO sums
+    to zero after the competence update. ``"first_reach"``: the first time the cell is reached."""
+
+    def __post_init__(self) -> None:
+        validate_fields(self)
 
 
 class DiscretizedProgress(InterestModel):

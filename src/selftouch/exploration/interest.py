@@ -16,9 +16,15 @@ Models:
 - :class:`RandomMotorBabbling`: commands uniform within ``radius`` of home (the scripts: +-0.5 rad),
   clipped to the joint limits, or uniform over the whole action space.
 - :class:`RandomGoalBabbling`: goals uniform over the goal-space bounds.
-- :class:`DiscretizedProgress`: Explauto 1.4 ``discretized_progress`` exactly (see the class).
-- :class:`SaggRiac`: the SAGG-RIAC interest tree of Explauto's ``tree`` model (softmax over leaves),
-  without Explauto's bug where the fallback permanently changed the sampling mode.
+- :class:`~selftouch.exploration.discretized_progress.DiscretizedProgress`: Explauto 1.4
+  ``discretized_progress`` exactly (see the class; its config beside it).
+- :class:`~selftouch.exploration.sagg_riac.SaggRiac`: the SAGG-RIAC interest tree of Explauto's
+  ``tree`` model (softmax over leaves), without Explauto's bug where the fallback permanently
+  changed the sampling mode (its config beside it).
+
+This module holds the base class and the two random models with their configs;
+:mod:`~selftouch.exploration.interest_models` holds :data:`InterestConfig` (any of the four) and
+the factory :func:`make_interest_model`, above every model.
 """
 
 from __future__ import annotations
@@ -29,12 +35,10 @@ from typing import ClassVar, Literal
 
 import numpy as np
 
-from selftouch.interface import ActionSpace, ObservationSpace
+from selftouch.interface import ActionSpace
 from selftouch.validation import (
     Interval,
     Options,
-    ParameterError,
-    Sequence_,
     param,
     validate_fields,
 )
@@ -43,12 +47,8 @@ __all__ = [
     "InterestModel",
     "RandomMotorConfig",
     "RandomGoalConfig",
-    "DiscretizedProgressConfig",
-    "SaggRiacConfig",
-    "InterestConfig",
     "RandomMotorBabbling",
     "RandomGoalBabbling",
-    "make_interest_model",
 ]
 
 
@@ -88,94 +88,6 @@ class RandomGoalConfig:
 
     def __post_init__(self) -> None:
         validate_fields(self)
-
-
-@dataclass(frozen=True, kw_only=True)
-class DiscretizedProgressConfig:
-    """Discretized progress (DGB), Explauto 1.4 rules."""
-
-    kind: Literal["discretized_progress"] = param(
-        "discretized_progress", constraint=Options(("discretized_progress",)), doc="model tag"
-    )
-    """Tag naming the interest model (used to read configs back from plain data)."""
-
-    cells: tuple[int, ...] = param(
-        (15, 15),
-        constraint=Sequence_(Interval(int, 1, 4096), min_len=1, max_len=8),
-        doc="cells per axis",
-    )
-    """Number of cells along each observation axis (``(m, n)`` for a 2-D goal space)."""
-
-    window: int = param(10, constraint=Interval(int, 2, 1000), doc="FIFO length")
-    """Length of each cell's competence FIFO (Explauto ``win_size``: 10). Interest compares the
-    means of its older ``window // 2`` and newer ``window - window // 2`` entries."""
-
-    eps: float = param(0.1, constraint=Interval(float, 0.0, 1.0), doc="random-cell probability")
-    """Probability of a uniformly random cell instead of one drawn by interest (scripts: 0.1,
-    Explauto default 0.3)."""
-
-    novelty: Literal["explauto", "first_reach"] = param(
-        "explauto", constraint=Options(("explauto", "first_reach")), doc="novelty rule"
-    )
-    """When the reached cell gets a novelty entry 1.0. ``"explauto"`` (the code): when its FIFO sums
-    to zero after the competence update. ``"first_reach"``: the first time the cell is reached."""
-
-    def __post_init__(self) -> None:
-        validate_fields(self)
-
-
-@dataclass(frozen=True, kw_only=True)
-class SaggRiacConfig:
-    """SAGG-RIAC interest tree (Explauto ``tree`` model, softmax sampling over leaves)."""
-
-    kind: Literal["sagg_riac"] = param("sagg_riac", constraint=Options(("sagg_riac",)), doc="tag")
-    """Tag naming the interest model (used to read configs back from plain data)."""
-
-    max_points_per_region: int = param(20, constraint=Interval(int, 2, None), doc="split threshold")
-    """A region holding this many goals splits when the next goal arrives (scripts: 20 low-res,
-    10 high-res)."""
-
-    window: int = param(10, constraint=Interval(int, 2, None), doc="progress window")
-    """Number of a region's latest goals whose competences define its progress (scripts: 10). Must
-    be smaller than ``max_points_per_region`` (as in Explauto)."""
-
-    max_depth: int = param(20, constraint=Interval(int, 0, 64), doc="maximum tree depth")
-    """Regions at this depth never split."""
-
-    split_mode: Literal["best_interest_diff", "median", "middle"] = param(
-        "best_interest_diff",
-        constraint=Options(("best_interest_diff", "median", "middle")),
-        doc="split rule",
-    )
-    """Where a region splits (on its dimensions in turn): ``"best_interest_diff"`` maximises
-    ``n_lower * n_greater * |progress_lower - progress_greater|`` over candidate cuts (Baranes and
-    Oudeyer 2013; Explauto default); ``"median"`` of the goals; ``"middle"`` of the region."""
-
-    temperature: float = param(
-        0.2, constraint=Interval(float, 0.0, None, closed="neither"), doc="softmax temperature"
-    )
-    """Leaf probabilities are ``exp(p / (p_max * temperature))`` (Explauto default 0.2)."""
-
-    volume_weighting: bool = param(True, constraint=Options((True, False)), doc="weight by volume")
-    """Whether a leaf's progress is multiplied by its volume before the softmax (Explauto: True)."""
-
-    competence_power: float = param(
-        1.0, constraint=Interval(float, 0.0, None, closed="neither"), doc="competence exponent"
-    )
-    """Competence of goal g reached at x is ``exp(-competence_power * |g - x|)`` (|g - x| in m;
-    Explauto's default ``competence_exp`` has power 1)."""
-
-    def __post_init__(self) -> None:
-        validate_fields(self)
-        if self.window >= self.max_points_per_region:
-            raise ParameterError(
-                f"The 'window' parameter of SaggRiacConfig must be smaller than "
-                f"max_points_per_region={self.max_points_per_region}. Got {self.window!r} instead."
-            )
-
-
-InterestConfig = RandomMotorConfig | RandomGoalConfig | DiscretizedProgressConfig | SaggRiacConfig
-"""Any interest-model config."""
 
 
 # ---------------------------------------------------------------------------------------- base
@@ -334,28 +246,3 @@ class RandomGoalBabbling(InterestModel):
         goal *= self._width
         goal += self.low  # low + u * width, in place
         return goal
-
-
-# ---------------------------------------------------------------------------------------- factory
-def make_interest_model(
-    config: InterestConfig,
-    action_space: ActionSpace,
-    observation_space: ObservationSpace,
-    *,
-    rng: np.random.Generator,
-) -> InterestModel:
-    """Build the interest model a config describes, for a body task's spaces."""
-    if isinstance(config, RandomMotorConfig):
-        return RandomMotorBabbling(action_space, config=config, rng=rng)
-    low, high = observation_space.low, observation_space.high
-    if isinstance(config, RandomGoalConfig):
-        return RandomGoalBabbling(low, high, config=config, rng=rng)
-    if isinstance(config, DiscretizedProgressConfig):
-        from .discretized_progress import DiscretizedProgress  # in its own module
-
-        return DiscretizedProgress(low, high, config=config, rng=rng)
-    if isinstance(config, SaggRiacConfig):
-        from .sagg_riac import SaggRiac  # the tree model lives in its own module
-
-        return SaggRiac(low, high, config=config, rng=rng)
-    raise TypeError(f"Unknown interest-model config {type(config).__name__}.")

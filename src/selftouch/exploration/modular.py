@@ -65,7 +65,8 @@ from selftouch.interface import (
 from .agent import run_steps
 from .bootstrap import Bootstrap
 from .database import Database
-from .interest import InterestModel, make_interest_model
+from .interest import InterestModel
+from .interest_models import make_interest_model
 from .modular_configs import (
     ModularStrategyConfig,
     get_modular_strategy,

@@ -1,7 +1,7 @@
 """SAGG-RIAC (Baranes & Oudeyer 2013): goals drawn from a tree of regions split by progress.
 
 The interest tree's rules and their deviations from Explauto are described in
-``docs/exploration.md``; the config is :class:`~selftouch.exploration.interest.SaggRiacConfig`.
+``docs/exploration.md``; the config is :class:`SaggRiacConfig`.
 """
 
 from __future__ import annotations
@@ -9,12 +9,66 @@ from __future__ import annotations
 import bisect
 import itertools
 import math
+from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
-from .interest import InterestModel, SaggRiacConfig
+from selftouch.validation import Interval, Options, ParameterError, param, validate_fields
 
-__all__ = ["SaggRiac"]
+from .interest import InterestModel
+
+__all__ = ["SaggRiacConfig", "SaggRiac"]
+
+
+@dataclass(frozen=True, kw_only=True)
+class SaggRiacConfig:
+    """SAGG-RIAC interest tree (Explauto ``tree`` model, softmax sampling over leaves)."""
+
+    kind: Literal["sagg_riac"] = param("sagg_riac", constraint=Options(("sagg_riac",)), doc="tag")
+    """Tag naming the interest model (used to read configs back from plain data)."""
+
+    max_points_per_region: int = param(20, constraint=Interval(int, 2, None), doc="split threshold")
+    """A region holding this many goals splits when the next goal arrives (scripts: 20 low-res,
+    10 high-res)."""
+
+    window: int = param(10, constraint=Interval(int, 2, None), doc="progress window")
+    """Number of a region's latest goals whose competences define its progress (scripts: 10). Must
+    be smaller than ``max_points_per_region`` (as in Explauto)."""
+
+    max_depth: int = param(20, constraint=Interval(int, 0, 64), doc="maximum tree depth")
+    """Regions at this depth never split."""
+
+    split_mode: Literal["best_interest_diff", "median", "middle"] = param(
+        "best_interest_diff",
+        constraint=Options(("best_interest_diff", "median", "middle")),
+        doc="split rule",
+    )
+    """Where a region splits (on its dimensions in turn): ``"best_interest_diff"`` maximises
+    ``n_lower * n_greater * |progress_lower - progress_greater|`` over candidate cuts (Baranes and
+    Oudeyer 2013; Explauto default); ``"median"`` of the goals; ``"middle"`` of the region."""
+
+    temperature: float = param(
+        0.2, constraint=Interval(float, 0.0, None, closed="neither"), doc="softmax temperature"
+    )
+    """Leaf probabilities are ``exp(p / (p_max * temperature))`` (Explauto default 0.2)."""
+
+    volume_weighting: bool = param(True, constraint=Options((True, False)), doc="weight by volume")
+    """Whether a leaf's progress is multiplied by its volume before the softmax (Explauto: True)."""
+
+    competence_power: float = param(
+        1.0, constraint=Interval(float, 0.0, None, closed="neither"), doc="competence exponent"
+    )
+    """Competence of goal g reached at x is ``exp(-competence_power * |g - x|)`` (|g - x| in m;
+    Explauto's default ``competence_exp`` has power 1)."""
+
+    def __post_init__(self) -> None:
+        validate_fields(self)
+        if self.window >= self.max_points_per_region:
+            raise ParameterError(
+                f"The 'window' parameter of SaggRiacConfig must be smaller than "
+                f"max_points_per_region={self.max_points_per_region}. Got {self.window!r} instead."
+            )
 
 
 def _latest_progress(competences: list[float], window: int) -> float:

@@ -31,14 +31,11 @@ from selftouch.validation import (
 )
 
 from .bootstrap import BootstrapConfig
-from .interest import (
-    DiscretizedProgressConfig,
-    InterestConfig,
-    RandomGoalConfig,
-    RandomMotorConfig,
-    SaggRiacConfig,
-)
+from .discretized_progress import DiscretizedProgressConfig
+from .interest import RandomGoalConfig, RandomMotorConfig
+from .interest_models import InterestConfig
 from .optimization import DirectOptimizationConfig
+from .sagg_riac import SaggRiacConfig
 from .sensorimotor import NearestNeighborInverseConfig
 
 __all__ = [
