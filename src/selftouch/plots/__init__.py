@@ -41,7 +41,7 @@ _EXPORTS = {
         ),
         "figures",
     ),
-    "all_findings": "findings",
+    "all_findings": "verdicts",
     **dict.fromkeys(("Experiment", "Results", "ResultsError", "load_results"), "load"),
     "write_report": "report",
     **dict.fromkeys(

@@ -6,7 +6,7 @@ Experiments are grouped by their config fields (``experiment.json``), never by t
   noise level DGB is compared with RGB (:func:`noise_dgb_vs_rgb`).
 - ``study motor-noise`` varies ``motor_noise``; per task and strategy the exact rate is tested for
   a fall with the noise (:func:`motor_noise_lowers_exact_rate`). The paper's findings are also
-  checked at every level (:func:`selftouch.plots.findings.paper_findings`), which shows whether
+  checked at every level (:func:`selftouch.plots.verdicts.paper_findings`), which shows whether
   each verdict still holds there.
 - ``study collisions`` varies ``collisions``; per task and strategy the original's hand-only rule
   is compared with every link colliding (:func:`collisions_hand_vs_all`).

@@ -26,10 +26,10 @@ from .analysis import BOOTSTRAP_SEED, N_RESAMPLES
 from .compare import BASIS_TEXT, COMMON_RULE, Finding, fmt_p
 from .data import all_notes
 from .draw import FIGURES_DIR, figure_names, plot_results
-from .findings import all_findings
 from .load import Results, load_results
 from .sensitivity import sensitivity_sections
 from .tables import SUMMARY_COLUMNS, strategy_tests, summary_table
+from .verdicts import all_findings
 
 __all__ = ["write_report", "report_context", "render", "findings_json", "FORMATS"]
 
@@ -101,7 +101,7 @@ def _finding_rows(findings: list[Finding], refs: dict[str, str]) -> list[dict[st
 
 def _rules(findings: list[Finding]) -> list[dict[str, str]]:
     from .ablations import RULES as ABLATION_RULES
-    from .findings import RULES as PAPER_RULES
+    from .paper_rules import RULES as PAPER_RULES
     from .sensitivity import RULES as SENSITIVITY_RULES
     from .whole_body_findings import RULES as WHOLE_BODY_RULES
 

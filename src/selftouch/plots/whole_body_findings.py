@@ -1,7 +1,7 @@
 """The whole-body study's findings: which module the agent turns to first, and whether AMB wins.
 
 Each function returns :class:`~selftouch.plots.compare.Draft` rows like the paper's and the
-ablation studies' findings; :func:`~selftouch.plots.findings.all_findings` corrects the p-values of
+ablation studies' findings; :func:`~selftouch.plots.verdicts.all_findings` corrects the p-values of
 all of them together (one Holm family per report) and gives the verdicts, so a group with fewer
 than :data:`~selftouch.plots.compare.MIN_TRIALS` complete trials gets "too few trials" here too.
 
