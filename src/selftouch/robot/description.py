@@ -3,7 +3,8 @@
 A :class:`RobotDescription` is a kinematic tree of :class:`Link` s joined by revolute :class:`Joint` s,
 each link carrying collision :class:`Geom` s, plus :class:`SkinPartSpec` s: skin made of triangle
 modules mounted on a casing frame attached to a link. The MuJoCo model is generated from this
-description (``selftouch.simulation.model``); nothing here names a particular robot.
+description (``selftouch.simulation.model``); nothing here names a particular robot. A module's
+geometry (:class:`~selftouch.skin.layout.TriangleModule`) is the skin package's, re-exported here.
 """
 
 from __future__ import annotations
@@ -12,6 +13,8 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
+
+from selftouch.skin.layout import TriangleModule
 
 __all__ = [
     "Geom",
@@ -85,21 +88,6 @@ class Link:
     mass: float
     geoms: tuple[Geom, ...] = ()
     group: str = "body"
-
-
-@dataclass(frozen=True)
-class TriangleModule:
-    """One triangular skin module, in its casing frame.
-
-    Args:
-        centre: module centre (m).
-        normal: outward unit normal.
-        theta: in-plane rotation of the pad layout (rad).
-    """
-
-    centre: tuple[float, float, float]
-    normal: tuple[float, float, float]
-    theta: float
 
 
 @dataclass(frozen=True)

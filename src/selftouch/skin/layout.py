@@ -18,14 +18,14 @@ included).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal
+from typing import Literal, Protocol
 
 import numpy as np
 
-from selftouch.robot.description import SkinPartSpec
-
 __all__ = [
     "Resolution",
+    "TriangleModule",
+    "SkinMount",
     "PAD_ORDER",
     "PAD_OFFSETS_MM",
     "LOWRES_HALF_SIZE",
@@ -37,6 +37,46 @@ __all__ = [
     "module_frames",
     "build_skin_part",
 ]
+
+
+@dataclass(frozen=True)
+class TriangleModule:
+    """One triangular skin module, in its casing frame.
+
+    Args:
+        centre: module centre (m).
+        normal: outward unit normal.
+        theta: in-plane rotation of the pad layout (rad).
+    """
+
+    centre: tuple[float, float, float]
+    normal: tuple[float, float, float]
+    theta: float
+
+
+class SkinMount(Protocol):
+    """Where a skin part sits: ``selftouch.robot.description.SkinPartSpec`` is one."""
+
+    @property
+    def name(self) -> str:
+        """Skin part name (e.g. ``torso``)."""
+        ...
+
+    @property
+    def link(self) -> str:
+        """The link that carries the casing."""
+        ...
+
+    @property
+    def casing_offset(self) -> tuple[float, float, float]:
+        """Casing frame origin in the link frame (m)."""
+        ...
+
+    @property
+    def modules(self) -> tuple[TriangleModule, ...]:
+        """The triangle modules, in the casing frame."""
+        ...
+
 
 Resolution = Literal["low", "high"]
 
@@ -218,7 +258,7 @@ def _module_side(centres: np.ndarray) -> float:
     return float(np.sqrt(3.0) * np.median(d.min(axis=1)))
 
 
-def build_skin_part(spec: SkinPartSpec, resolution: Resolution) -> SkinPart:
+def build_skin_part(spec: SkinMount, resolution: Resolution) -> SkinPart:
     """Generate the taxels of a skin part at the given resolution."""
     if resolution not in ("low", "high"):
         raise ValueError(
