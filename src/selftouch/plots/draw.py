@@ -10,7 +10,8 @@ from matplotlib.figure import Figure
 
 from .figures import plot_mre, plot_summary, plot_touches, plot_variant_effect, save_figure
 from .load import Results, load_results
-from .sensitivity import sensitivity_figures, sensitivity_record
+from .sensitivity import sensitivity_record
+from .sensitivity_figures import sensitivity_figures
 from .spaces import plot_interest_maps, plot_observation_space, plot_taxel_difficulty
 from .whole_body_figures import whole_body_figures
 
@@ -66,7 +67,7 @@ def plot_results(
     ``module_mre_<setting>``, ``module_exact_by_chosen_<setting>``,
     ``module_mre_by_chosen_<setting>`` and ``module_spaces_<setting>__<strategy>``
     (:mod:`selftouch.plots.whole_body_figures`). A sensitivity study gets ``sensitivity_<task>``
-    only (:mod:`selftouch.plots.sensitivity`).
+    only (:mod:`selftouch.plots.sensitivity_figures`).
 
     Args:
         results_dir: the results directory.

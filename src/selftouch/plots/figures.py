@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any, cast
 
 import matplotlib as mpl
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.font_manager import FontProperties
 from matplotlib.legend import Legend
@@ -361,6 +362,55 @@ def plot_variant_effect(results: Results | str | Path, field: str = "motor_noise
         return fig
 
 
+def _summary_panel(
+    ax: Axes,
+    data: list[np.ndarray],
+    pos: np.ndarray,
+    colours: list[Any],
+    rng: np.random.Generator,
+) -> None:
+    """One panel of the summary: per strategy a box plot, every trial as a jittered dot (from
+    ``rng``) and the mean as a white diamond; "n/a" where no trial has a value."""
+    keep = [k for k, d in enumerate(data) if d.size]
+    if keep:
+        bp = ax.boxplot(
+            [data[k] for k in keep],
+            positions=pos[keep],
+            widths=0.6,
+            orientation="horizontal",
+            patch_artist=True,
+            showfliers=False,
+            medianprops={"color": "black", "linewidth": 1},
+        )
+        for patch, k in zip(bp["boxes"], keep, strict=True):
+            patch.set_facecolor(colours[k])
+            patch.set_alpha(0.45)
+    for k, d in enumerate(data):
+        if not d.size:
+            ax.text(0, k, " n/a", ha="left", va="center", fontsize=7)
+            continue
+        colour = colours[k]
+        ax.scatter(
+            d,
+            k + rng.uniform(-0.13, 0.13, size=d.size),
+            s=7,
+            color=colour,
+            edgecolors="black",
+            linewidths=0.3,
+            zorder=3,
+        )
+        ax.scatter(
+            [d.mean()],
+            [k],
+            marker="D",
+            s=14,
+            color="white",
+            edgecolors="black",
+            linewidths=0.6,
+            zorder=4,
+        )
+
+
 def plot_summary(results: Results | str | Path) -> Figure:
     """Final MRE, test taxels reached exactly, exact rate and total touches per strategy.
 
@@ -386,44 +436,7 @@ def plot_summary(results: Results | str | Path) -> Figure:
                 ax = axes[i, j]
                 ax.grid(axis="y", visible=False)
                 data = [f.loc[f["experiment"] == e.name, y].dropna().to_numpy() for e in exps]
-                keep = [k for k, d in enumerate(data) if d.size]
-                if keep:
-                    bp = ax.boxplot(
-                        [data[k] for k in keep],
-                        positions=pos[keep],
-                        widths=0.6,
-                        orientation="horizontal",
-                        patch_artist=True,
-                        showfliers=False,
-                        medianprops={"color": "black", "linewidth": 1},
-                    )
-                    for patch, k in zip(bp["boxes"], keep, strict=True):
-                        patch.set_facecolor(styles[exps[k].strategy]["color"])
-                        patch.set_alpha(0.45)
-                for k, d in enumerate(data):
-                    if not d.size:
-                        ax.text(0, k, " n/a", ha="left", va="center", fontsize=7)
-                        continue
-                    colour = styles[exps[k].strategy]["color"]
-                    ax.scatter(
-                        d,
-                        k + rng.uniform(-0.13, 0.13, size=d.size),
-                        s=7,
-                        color=colour,
-                        edgecolors="black",
-                        linewidths=0.3,
-                        zorder=3,
-                    )
-                    ax.scatter(
-                        [d.mean()],
-                        [k],
-                        marker="D",
-                        s=14,
-                        color="white",
-                        edgecolors="black",
-                        linewidths=0.6,
-                        zorder=4,
-                    )
+                _summary_panel(ax, data, pos, [styles[e.strategy]["color"] for e in exps], rng)
                 ax.set_yticks(pos, [e.strategy_label for e in exps] if j == 0 else [])
                 ax.set_ylim(-0.6, len(exps) - 0.4)
                 ax.set_xlim(left=0)

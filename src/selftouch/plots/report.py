@@ -8,10 +8,8 @@ relatively. Both start with a table of contents and the findings table.
 
 from __future__ import annotations
 
-import base64
 import datetime as _dt
 import json
-import os
 import re
 from pathlib import Path
 from typing import Any
@@ -27,6 +25,8 @@ from .compare import BASIS_TEXT, COMMON_RULE, Finding, fmt_p
 from .data import all_notes
 from .draw import FIGURES_DIR, figure_names, plot_results
 from .load import Results, load_results
+from .report_cells import image_src, pm, verdict_class
+from .report_whole_body import whole_body_sections
 from .sensitivity import sensitivity_sections
 from .tables import SUMMARY_COLUMNS, strategy_tests, summary_table
 from .verdicts import all_findings
@@ -69,14 +69,6 @@ def _fmt(x: Any, nd: int) -> str:
     return "n/a" if x is None or not np.isfinite(x) else f"{x:.{nd}f}"
 
 
-def _verdict_class(verdict: str) -> str:
-    if verdict == "holds":
-        return "holds"
-    if verdict.startswith("holds"):
-        return "weak"
-    return "nothold" if verdict == "does not hold" else "na"
-
-
 def _finding_rows(findings: list[Finding], refs: dict[str, str]) -> list[dict[str, Any]]:
     return [
         {
@@ -85,7 +77,7 @@ def _finding_rows(findings: list[Finding], refs: dict[str, str]) -> list[dict[st
             "basis": f.basis,
             "compared_at": f.compared_at or "n/a",
             "verdict": f.verdict,
-            "verdict_class": _verdict_class(f.verdict),
+            "verdict_class": verdict_class(f.verdict),
             "statistic": "n/a" if not np.isfinite(f.statistic) else f"{f.statistic:.3g}",
             "statistic_name": f.statistic_name,
             "p": fmt_p(f.p),
@@ -141,13 +133,6 @@ def _robustness(findings: list[Finding]) -> list[dict[str, Any]]:
     return tables
 
 
-def _pm(row: pd.Series, col: str, nd: int) -> str:
-    mean, sd = row.get(f"{col}_mean", np.nan), row.get(f"{col}_sd", np.nan)
-    if not np.isfinite(mean):
-        return "n/a"
-    return f"{mean:.{nd}f} \u00b1 {sd:.{nd}f}" if np.isfinite(sd) else f"{mean:.{nd}f}"
-
-
 def _ci(row: pd.Series, col: str, nd: int) -> str:
     lo, hi = row.get(f"{col}_ci_low", np.nan), row.get(f"{col}_ci_high", np.nan)
     return "n/a" if not np.isfinite(lo) else f"[{lo:.{nd}f}, {hi:.{nd}f}]"
@@ -163,7 +148,7 @@ def _summary(tab: pd.DataFrame) -> dict[str, Any]:
     for _, row in tab.iterrows():
         cells = [str(row["label"]), str(row["trials"])]
         for c, _, nd in SUMMARY_COLUMNS:
-            cells.append(_pm(row, c, nd))
+            cells.append(pm(row, c, nd))
             if c in ("mre_cm", "reached_exact"):
                 cells.append(_ci(row, c, nd))
         rows.append(cells)
@@ -189,138 +174,6 @@ def _tests(tests: pd.DataFrame) -> dict[str, Any]:
             ]
         )
     return {"head": head, "rows": rows, "n_text": 3}
-
-
-_WHOLE_BODY_CAPTIONS = {
-    "module_choices": "Module choices over iterations: per strategy, the share of each module "
-    "(hand \u2192 part) among the choices of each iteration bin, mean over trials: the curriculum "
-    "that emerges. AMB chooses in proportion to each module's interest (uniformly with "
-    "probability eps, and while no module has an interest yet); random: uniform; fixed: one "
-    "module at a time, the budget split evenly.",
-    "module_exact": "Test taxels reached exactly per module (by each target's best try) against "
-    "iterations (equal to movements: the modular agent makes one movement per iteration): mean "
-    "over trials, band = 95 % t confidence interval.",
-    "module_mre": "MRE per module (cm; targets no try reached left out) against iterations: mean "
-    "over trials, band = 95 % t confidence interval.",
-    "module_exact_by_chosen": "Test taxels reached exactly per module against the iterations "
-    "spent on the module: faint markers are the trials' checkpoints, the line their mean (each "
-    "trial interpolated linearly between its checkpoints; points fewer than half of the trials, "
-    "or than 2, reach are not drawn), band = 95 % t confidence interval. A module also learns from the movements the "
-    "other modules of its hand chose (one memory per hand), so it can improve before it is chosen.",
-    "module_mre_by_chosen": "MRE per module (cm) against the iterations spent on the module "
-    "(interpolated as above).",
-    "module_spaces": "Goal spaces of every module at the last checkpoint (the rule of the "
-    "observation-space figures): the module's goals blue (a subsample); test taxels reliably "
-    "exact (exact in >= 60 % of the trials) green, with error orange with a circle of radius "
-    "error/5, reached in < 60 % "
-    "of trials red crosses; a taxel's error is the mean of its best-try error over the trials "
-    "that reached some taxel. Frame: the module's taxels plus a quarter of their span (goals "
-    "beyond it are not drawn).",
-}
-
-
-def _whole_body_table(summary: pd.DataFrame, labels: dict[str, str]) -> dict[str, Any]:
-    head = [
-        "strategy",
-        "module",
-        "trials",
-        "test taxels",
-        "reached exactly",
-        "MRE (cm)",
-        "share of iterations",
-        "touches of the part",
-    ]
-    rows = []
-    for _, row in summary.iterrows():
-        rows.append(
-            [
-                labels.get(str(row["strategy"]), str(row["strategy"])),
-                str(row["module"]),
-                str(row["trials"]),
-                str(row["n_targets"]),
-                _pm(row, "reached_exact", 1),
-                _pm(row, "mre_cm", 2),
-                _pm(row, "share", 2),
-                _pm(row, "cumulative_touches", 0),
-            ]
-        )
-    return {"head": head, "rows": rows, "n_text": 2}
-
-
-def _whole_body_sections(
-    r: Results, findings: list[Finding], refs: dict[str, str], fmt: str, out: Path, fig_dir: Path
-) -> list[dict[str, Any]]:
-    """One report section per whole-body setting: statements, final table, figures."""
-    from .whole_body import load_whole_body, module_summary
-    from .whole_body_findings import RULES as WB_RULES
-
-    sections = []
-    for setting in r.whole_body_settings:
-        wb = load_whole_body(r, setting=setting)
-        summary = module_summary(wb)
-        labels = {e.strategy: e.strategy_label for e in wb.experiments}
-        stems = [(k, f"{k}_{setting}") for k in _WHOLE_BODY_CAPTIONS if k != "module_spaces"]
-        stems += [
-            ("module_spaces", f"module_spaces_{setting}__{e.strategy}") for e in wb.experiments
-        ]
-        extra = (" Note: " + "; ".join(wb.notes) + ".") if wb.notes else ""
-        figs = [
-            {
-                "name": stem,
-                "caption": _WHOLE_BODY_CAPTIONS[key] + extra,
-                "src": _image(fig_dir / f"{stem}.png", fmt, out),
-            }
-            for key, stem in stems
-            if (fig_dir / f"{stem}.png").is_file()
-        ]
-        statements = [  # the first modules, and AMB against the others over all parts
-            {
-                "claim": f.finding,
-                "what": f.group.split(": ", 1)[-1],
-                "verdict": f.verdict,
-                "verdict_class": _verdict_class(f.verdict),
-                "evidence": f.evidence,
-                "rule_ref": refs[f.id],
-            }
-            for f in findings
-            if f.setting_key == setting
-            and f.id in WB_RULES
-            and (f.id == "whole-body-first-module" or f.group.endswith("all parts"))
-        ]
-        last = int(summary["iteration"].max()) if not summary.empty else 0
-        repeats = {e.config.get("eval_repeats") for e in wb.experiments}
-        sections.append(
-            {
-                "anchor": "whole-body-" + "".join(ch if ch.isalnum() else "-" for ch in setting),
-                "title": f"Whole body: {wb.label}",
-                "notes": wb.notes,
-                "intro": (
-                    f"{len(wb.modules)} modules (hand-part: {', '.join(wb.modules)}), every "
-                    "one evaluated "
-                    f"on its part's test taxels ({'/'.join(sorted(str(x) for x in repeats))} "
-                    f"tries each). Final evaluation at iteration {last}: mean \u00b1 sd over "
-                    "trials; reached exactly by each target's best try; share of iterations = "
-                    "the fraction of the iterations that chose the module; touches of the part = "
-                    "the movements of the module's hand that touched its part (whichever module "
-                    "chose them). The modular agent makes one movement per iteration, so equal "
-                    "iterations are equal movements. The findings on these experiments are in "
-                    "the findings table (one Holm family with the others)."
-                ),
-                "statements": statements,
-                "summary": _whole_body_table(summary, labels),
-                "figures": figs,
-            }
-        )
-    return sections
-
-
-def _image(path: Path, fmt: str, out: Path) -> str:
-    if fmt == "html":
-        from selftouch.experiments.results import MAX_DATA_BYTES, read_bounded
-
-        data = read_bounded(path, MAX_DATA_BYTES)  # a regular file, never a FIFO or a device
-        return "data:image/png;base64," + base64.b64encode(data).decode("ascii")
-    return Path(os.path.relpath(path, out.parent)).as_posix()
 
 
 def _provenance(r: Results) -> list[str]:
@@ -380,7 +233,7 @@ def report_context(results: Results, fmt: str, out: Path, fig_dir: Path) -> dict
     rules = _rules(findings)
     refs = {x["id"]: x["ref"] for x in rules}
     figures = [
-        {"name": n, "caption": c, "src": _image(fig_dir / f"{n}.png", fmt, out)}
+        {"name": n, "caption": c, "src": image_src(fig_dir / f"{n}.png", fmt, out)}
         for n, c in _FIG_CAPTIONS.items()
         if (fig_dir / f"{n}.png").is_file()
     ]
@@ -390,7 +243,7 @@ def report_context(results: Results, fmt: str, out: Path, fig_dir: Path) -> dict
         png = fig_dir / f"{s.pop('figure')}.png"
         s["tests"] = _tests(s["tests"])
         caption = "Exact reaches and MRE at the final checkpoint against the inverse-model noise."
-        s["figures"] = [{"name": png.stem, "caption": caption, "src": _image(png, fmt, out)}]
+        s["figures"] = [{"name": png.stem, "caption": caption, "src": image_src(png, fmt, out)}]
         s["figures"] = s["figures"] if png.is_file() else []
         sections.append(s)
     for setting in [] if sections else r.settings:
@@ -402,7 +255,7 @@ def report_context(results: Results, fmt: str, out: Path, fig_dir: Path) -> dict
             if p.is_file():
                 extra = (" Note: " + "; ".join(notes) + ".") if notes else ""
                 sec_figs.append(
-                    {"name": p.stem, "caption": cap + extra, "src": _image(p, fmt, out)}
+                    {"name": p.stem, "caption": cap + extra, "src": image_src(p, fmt, out)}
                 )
         sections.append(
             {
@@ -438,7 +291,7 @@ def report_context(results: Results, fmt: str, out: Path, fig_dir: Path) -> dict
         "robustness": _robustness(findings),
         "figures": figures,
         "sections": sections,
-        "whole_body": _whole_body_sections(r, findings, refs, fmt, out, fig_dir),
+        "whole_body": whole_body_sections(r, findings, refs, fmt, out, fig_dir),
         "warnings": list(r.warnings),
     }
 

@@ -104,50 +104,7 @@ def plot_observation_space(
             any_unreachable |= _observation_panel(ax, r, e, g, max_goals, narrow=ncols > 2)
         for ax in list(axes.flat)[n:]:
             ax.set_visible(False)
-        handles = [
-            _marker(
-                "goals (subsample of all trials)",
-                marker="o",
-                markersize=2.5,
-                color=C_GOAL,
-                alpha=0.35,
-            ),
-            _marker(
-                "reliably exact (exact in >= 60 % of trials)",
-                marker="o",
-                markersize=4,
-                color=C_EXACT,
-            ),
-            _marker(
-                "reached with error (circle radius = mean error / 5)",
-                marker="o",
-                markersize=5,
-                color=C_ERROR,
-                markerfacecolor="none",
-                markeredgewidth=0.8,
-            ),
-            _marker(
-                f"unreached (reached in < {100 * MIN_REACHED_FRACTION:.0f} % of trials)",
-                marker="x",
-                markersize=4.5,
-                color=C_UNREACHED,
-                markeredgewidth=1.3,
-            ),
-            Line2D([], [], linestyle="--", color="0.3", linewidth=0.8, label="goal-space bounds"),
-        ]
-        if any_unreachable:
-            handles.append(
-                _marker(
-                    UNREACHABLE_LABEL,
-                    marker="s",
-                    markersize=6,
-                    markerfacecolor="none",
-                    color=C_UNREACHABLE,
-                    markeredgewidth=1.0,
-                )
-            )
-        if any(e.is_high_res for e in exps):
-            handles.insert(1, _marker("all taxels", marker=".", markersize=2.5, color="black"))
+        handles = _observation_legend(any_unreachable, any(e.is_high_res for e in exps))
         legend = fig.legend(handles=handles, loc="outside lower center", ncol=3)
         n_tests = int(r.tests.loc[r.tests["setting"] == setting, "target"].nunique())
         fig.suptitle(
@@ -159,12 +116,58 @@ def plot_observation_space(
         return fig
 
 
-def _observation_panel(
-    ax: Axes, r: Results, e: Experiment, goals: pd.DataFrame, max_goals: int, narrow: bool
-) -> bool:
-    """Draw one strategy's panel; returns whether it marked a taxel never touched (reachability table)."""
-    ax.set_aspect("equal")
-    ax.grid(False)
+def _observation_legend(any_unreachable: bool, high_res: bool) -> list[Line2D]:
+    """The legend of the observation-space figure (never-touched squares and all taxels only
+    when drawn)."""
+    handles = [
+        _marker(
+            "goals (subsample of all trials)",
+            marker="o",
+            markersize=2.5,
+            color=C_GOAL,
+            alpha=0.35,
+        ),
+        _marker(
+            "reliably exact (exact in >= 60 % of trials)",
+            marker="o",
+            markersize=4,
+            color=C_EXACT,
+        ),
+        _marker(
+            "reached with error (circle radius = mean error / 5)",
+            marker="o",
+            markersize=5,
+            color=C_ERROR,
+            markerfacecolor="none",
+            markeredgewidth=0.8,
+        ),
+        _marker(
+            f"unreached (reached in < {100 * MIN_REACHED_FRACTION:.0f} % of trials)",
+            marker="x",
+            markersize=4.5,
+            color=C_UNREACHED,
+            markeredgewidth=1.3,
+        ),
+        Line2D([], [], linestyle="--", color="0.3", linewidth=0.8, label="goal-space bounds"),
+    ]
+    if any_unreachable:
+        handles.append(
+            _marker(
+                UNREACHABLE_LABEL,
+                marker="s",
+                markersize=6,
+                markerfacecolor="none",
+                color=C_UNREACHABLE,
+                markeredgewidth=1.0,
+            )
+        )
+    if high_res:
+        handles.insert(1, _marker("all taxels", marker=".", markersize=2.5, color="black"))
+    return handles
+
+
+def _draw_goals(ax: Axes, goals: pd.DataFrame, max_goals: int) -> None:
+    """The strategy's goals (a subsample), or a note that motor babbling sets none."""
     g = subsample_goals(goals, max_goals)
     if len(g):
         ax.scatter(
@@ -188,29 +191,27 @@ def _observation_panel(
             fontsize=6.5,
             color="0.3",
         )
-    bounds = e.goal_bounds
-    if bounds is not None:
-        lo, hi = bounds[0] * M_TO_CM, bounds[1] * M_TO_CM
-        ax.add_patch(
-            Rectangle(
-                (lo[0], lo[1]),
-                hi[0] - lo[0],
-                hi[1] - lo[1],
-                fill=False,
-                linestyle="--",
-                linewidth=0.8,
-                edgecolor="0.3",
-                zorder=2,
-            )
+
+
+def _draw_goal_box(ax: Axes, bounds: tuple[np.ndarray, np.ndarray]) -> None:
+    """The goal-space bounds, dashed."""
+    lo, hi = bounds[0] * M_TO_CM, bounds[1] * M_TO_CM
+    ax.add_patch(
+        Rectangle(
+            (lo[0], lo[1]),
+            hi[0] - lo[0],
+            hi[1] - lo[1],
+            fill=False,
+            linestyle="--",
+            linewidth=0.8,
+            edgecolor="0.3",
+            zorder=2,
         )
-    tax = r.taxels_of(e)
-    if e.is_high_res and not tax.empty:
-        ax.scatter(
-            tax["u"] * M_TO_CM, tax["v"] * M_TO_CM, s=0.8, color="black", linewidths=0, zorder=3
-        )
-    final = final_tests(r, e)
-    cls = classify_targets(final)
-    counts = cls["status"].value_counts()
+    )
+
+
+def _draw_targets(ax: Axes, cls: pd.DataFrame) -> None:
+    """Test taxels by their final status: exact, with error (ringed by error / 5), unreached."""
     for status, colour, size in (("exact", C_EXACT, 10), ("error", C_ERROR, 3)):
         sel = cls[cls["status"] == status]
         ax.scatter(
@@ -242,6 +243,10 @@ def _observation_panel(
         linewidths=1.1,
         zorder=6,
     )
+
+
+def _draw_unreachable(ax: Axes, tax: pd.DataFrame) -> bool:
+    """Test taxels never touched (reachability table) as open squares; whether there were any."""
     unreachable = (
         tax[tax["is_test"].astype(bool) & tax["reachable"].fillna(True).eq(False)]
         if not tax.empty
@@ -258,6 +263,29 @@ def _observation_panel(
             linewidths=0.9,
             zorder=7,
         )
+    return bool(len(unreachable))
+
+
+def _observation_panel(
+    ax: Axes, r: Results, e: Experiment, goals: pd.DataFrame, max_goals: int, narrow: bool
+) -> bool:
+    """Draw one strategy's panel; returns whether it marked a taxel never touched (reachability table)."""
+    ax.set_aspect("equal")
+    ax.grid(False)
+    _draw_goals(ax, goals, max_goals)
+    bounds = e.goal_bounds
+    if bounds is not None:
+        _draw_goal_box(ax, bounds)
+    tax = r.taxels_of(e)
+    if e.is_high_res and not tax.empty:
+        ax.scatter(
+            tax["u"] * M_TO_CM, tax["v"] * M_TO_CM, s=0.8, color="black", linewidths=0, zorder=3
+        )
+    final = final_tests(r, e)
+    cls = classify_targets(final)
+    counts = cls["status"].value_counts()
+    _draw_targets(ax, cls)
+    marked = _draw_unreachable(ax, tax)
     if bounds is not None:
         pad = 0.03 * (bounds[1] - bounds[0]) * M_TO_CM
         ax.set_xlim(bounds[0][0] * M_TO_CM - pad[0], bounds[1][0] * M_TO_CM + pad[0])
@@ -272,7 +300,7 @@ def _observation_panel(
     )
     ax.set_xlabel("u (cm)")
     ax.set_ylabel("v (cm)")
-    return bool(len(unreachable))
+    return marked
 
 
 def plot_interest_maps(
