@@ -129,16 +129,10 @@ def _final_outcomes(tests: Any, iteration: int) -> tuple[np.ndarray, ...]:
     return np.array(targets), np.array(reached), np.array(errors), np.array(repeats)
 
 
-def replay_plan(
-    results: str | Path, *, experiment: str | None = None, trial: int = 0
-) -> ReplayPlan:
-    """Read what to replay of trial ``trial``; :class:`ReplayRefused` (one line) if it cannot be."""
-    import numpy as np
-
+def _replayable_config(directory: Path) -> dict[str, Any]:
+    """The experiment's config; :class:`ReplayRefused` unless it is a one-part Nao experiment."""
     from selftouch.experiments import results as rf
-    from selftouch.exploration import Database
 
-    directory = _experiment_dir(Path(results), experiment)
     try:
         record = rf.read_experiment(directory)
     except rf.ResultsError as error:
@@ -154,6 +148,13 @@ def replay_plan(
             f"{directory.name} ran on the {config.get('body')!r} body, which has no 3-D model to "
             f"render; replay handles Nao experiments."
         )
+    return config
+
+
+def _complete_trial(directory: Path, trial: int) -> tuple[Path, Any, Any, Any]:
+    """The trial's directory, metrics, tests and dataset; :class:`ReplayRefused` unless complete."""
+    from selftouch.experiments import results as rf
+
     trial_path = rf.trial_dir(directory, trial)
     if not trial_path.is_dir():
         have = [str(rf.trial_index(p)) for p in rf.trial_dirs(directory)]
@@ -173,6 +174,20 @@ def replay_plan(
         raise ReplayRefused(str(error)) from None
     if len(metrics) == 0:
         raise ReplayRefused(f"{trial_path} has no evaluation checkpoint in metrics.csv.")
+    return trial_path, metrics, tests, dataset
+
+
+def replay_plan(
+    results: str | Path, *, experiment: str | None = None, trial: int = 0
+) -> ReplayPlan:
+    """Read what to replay of trial ``trial``; :class:`ReplayRefused` (one line) if it cannot be."""
+    import numpy as np
+
+    from selftouch.exploration import Database
+
+    directory = _experiment_dir(Path(results), experiment)
+    config = _replayable_config(directory)
+    trial_path, metrics, tests, dataset = _complete_trial(directory, trial)
     final = metrics.iloc[-1]
     iteration, size = int(final["iteration"]), int(final["database_size"])
     q = np.asarray(dataset["q"], dtype=np.float64)
@@ -303,28 +318,16 @@ def _colours(plan: ReplayPlan, n_taxels: int) -> np.ndarray:
     return rgba
 
 
-def replay_command(args: argparse.Namespace) -> int:
-    """``selftouch replay``: write the video of ``args``; the exit code."""
-    import numpy as np
+def _error(message: str) -> int:
+    print(f"selftouch replay: error: {message}", file=sys.stderr)
+    return 2
 
+
+def _note_version(plan: ReplayPlan) -> None:
+    """A note on stderr when the trial ran with another task version than this selftouch's."""
     from selftouch.experiments.results import read_experiment
     from selftouch.simulation.task import TASK_VERSION
-    from selftouch.validation import ParameterError
-    from selftouch.viewer.video import VideoConfig, replay_video
 
-    def error(message: str) -> int:
-        print(f"selftouch replay: error: {message}", file=sys.stderr)
-        return 2
-
-    out: Path = args.out
-    if out.suffix.lower() not in (".gif", ".mp4") or out.is_dir():
-        return error(f"--out must be a .gif or .mp4 file; got {str(out)!r}.")
-    if out.parent.exists() and not out.parent.is_dir():
-        return error(f"--out: {str(out.parent)!r} is not a directory.")
-    try:
-        plan = replay_plan(args.results, experiment=args.experiment, trial=args.trial)
-    except ReplayRefused as refused:
-        return error(str(refused))
     version = read_experiment(plan.experiment_dir).get("task_version")
     if version not in (None, TASK_VERSION):
         print(
@@ -332,6 +335,45 @@ def replay_command(args: argparse.Namespace) -> int:
             f"selftouch has {TASK_VERSION}: the replay may behave differently.",
             file=sys.stderr,
         )
+
+
+def _summary_line(plan: ReplayPlan, done: list[Any], out: Path, fps: int) -> str:
+    """What the replay touched against the saved final test, in one line."""
+    import numpy as np
+
+    learned = done[len(done) - len(plan.targets) :]
+    now = {"exact": 0, "error": 0, "unreached": 0}
+    for moved in learned:
+        if moved.touched is None:
+            now["unreached"] += 1
+        else:
+            now["exact" if moved.touched == moved.movement.target else "error"] += 1
+    saved = {s: int(np.sum(plan.saved == s)) for s in now}
+    frames = sum(m.frames for m in done)
+    return (
+        f"{out}: {len(done)} movements, {frames} frames at {fps} fps; replay "
+        f"{now['exact']} exact / {now['error']} with error / {now['unreached']} unreached "
+        f"(saved final test: {saved['exact']} / {saved['error']} / {saved['unreached']})"
+    )
+
+
+def replay_command(args: argparse.Namespace) -> int:
+    """``selftouch replay``: write the video of ``args``; the exit code."""
+    import numpy as np
+
+    from selftouch.validation import ParameterError
+    from selftouch.viewer.video import VideoConfig, replay_video
+
+    out: Path = args.out
+    if out.suffix.lower() not in (".gif", ".mp4") or out.is_dir():
+        return _error(f"--out must be a .gif or .mp4 file; got {str(out)!r}.")
+    if out.parent.exists() and not out.parent.is_dir():
+        return _error(f"--out: {str(out.parent)!r} is not a directory.")
+    try:
+        plan = replay_plan(args.results, experiment=args.experiment, trial=args.trial)
+    except ReplayRefused as refused:
+        return _error(str(refused))
+    _note_version(plan)
     rng = np.random.default_rng(args.seed)
     try:
         task = _task(plan, rng)
@@ -343,19 +385,18 @@ def replay_command(args: argparse.Namespace) -> int:
             legend=tuple(_LEGEND),
         )
     except ParameterError as bad:
-        return error(str(bad))
+        return _error(str(bad))
     strategy = plan.config.get("strategy", "?")
     title = (
         f"{plan.name}, trial {plan.trial} ({strategy}): database at iteration {plan.iteration}, "
         f"{len(plan.database_q)} touches"
     )
-    movements = _movements(plan, args.exploration)
     n_taxels = task.body.skin[task.part].n_taxels
     out.parent.mkdir(parents=True, exist_ok=True)
     try:
         done = replay_video(
             task,
-            movements,
+            _movements(plan, args.exploration),
             out,
             rng=rng,
             config=config,
@@ -365,25 +406,12 @@ def replay_command(args: argparse.Namespace) -> int:
             progress=_progress if sys.stderr.isatty() else None,
         )
     except ImportError as missing:
-        return error(str(missing))
+        return _error(str(missing))
     except ParameterError as bad:  # e.g. a frame too small for its text, an odd-sized MP4
-        return error(str(bad))
+        return _error(str(bad))
     except OSError as failed:
-        return error(f"cannot write --out {str(out)!r}: {failed}")
-    learned = done[len(done) - len(plan.targets) :]
-    now = {"exact": 0, "error": 0, "unreached": 0}
-    for moved in learned:
-        if moved.touched is None:
-            now["unreached"] += 1
-        else:
-            now["exact" if moved.touched == moved.movement.target else "error"] += 1
-    saved = {s: int(np.sum(plan.saved == s)) for s in now}
-    frames = sum(m.frames for m in done)
-    print(
-        f"{out}: {len(done)} movements, {frames} frames at {args.fps} fps; replay "
-        f"{now['exact']} exact / {now['error']} with error / {now['unreached']} unreached "
-        f"(saved final test: {saved['exact']} / {saved['error']} / {saved['unreached']})"
-    )
+        return _error(f"cannot write --out {str(out)!r}: {failed}")
+    print(_summary_line(plan, done, out, args.fps))
     return 0
 
 

@@ -289,6 +289,45 @@ def replay_video(
     """
     config = config or VideoConfig()
     path = Path(path)
+    _check_request(path, rng, movements, config)
+    overlay = _video_overlay(config)
+    writer = _writer(
+        path, config.fps, (config.width, config.height), _fixed_colours(config, colours)
+    )
+    part = task.part
+    start = task.body_posture(np.zeros(task.action_space.motor_dim))
+    results: list[ReplayedMovement] = []
+    paint = {} if colours is None else {part: np.asarray(colours, dtype=float)}
+    try:
+        view = SkinView(
+            task.body,
+            part=part,
+            width=overlay.picture_size[0],
+            height=overlay.picture_size[1],
+            fast=True,
+            arm_alpha=0.15,
+            arm_skin_alpha=0.04,
+            pen_alpha=0.6,
+            view=_VIEWS.get((task.hand, part)),
+        )
+        with view:
+            view.paint(paint, default=_OTHER_PARTS_RGBA, enlarge={part: list(enlarge)})
+            frames = _Frames(view, overlay, writer, title)
+            for k, movement in enumerate(movements):
+                results.append(_replay_movement(task, movement, start, rng, config, frames))
+                if progress is not None:
+                    progress(k + 1, len(movements))
+    except BaseException:  # no half-written video under the real name
+        writer.abort()
+        raise
+    writer.close()
+    return results
+
+
+def _check_request(
+    path: Path, rng: Any, movements: Sequence[ReplayMovement], config: VideoConfig
+) -> None:
+    """``ParameterError`` (one line) for a bad generator, no movement or an odd-sized MP4."""
     if not isinstance(rng, np.random.Generator):
         raise ParameterError(
             f"The 'rng' parameter of replay_video must be a numpy.random.Generator. "
@@ -304,8 +343,12 @@ def replay_video(
             f"An MP4 video needs an even width and height (yuv420p). "
             f"Got {config.width} x {config.height} instead."
         )
+
+
+def _video_overlay(config: VideoConfig) -> Overlay:
+    """The header, legend and caption of every frame; ``ParameterError`` if they leave no room."""
     try:
-        overlay = Overlay(
+        return Overlay(
             config.width,
             config.height,
             header_lines=_HEADER_LINES,
@@ -314,72 +357,67 @@ def replay_video(
         )
     except ValueError as small:
         raise ParameterError(f"The 'height' of the video is too small: {small}") from None
+
+
+def _fixed_colours(config: VideoConfig, colours: np.ndarray | None) -> list[tuple]:
+    """The colours a GIF palette must hold exactly (rings, text, legend, taxels), at most 32."""
     fixed = [TARGET_RGBA, TOUCHED_RGBA, OTHER_TOUCHED_RGBA, (0, 0, 0), (60 / 255,) * 3, (1, 1, 1)]
     fixed += [tuple(c / 255 for c in rgb) for rgb, _ in config.legend]
     if colours is not None:
         fixed += [tuple(c) for c in np.unique(np.asarray(colours)[:, :3], axis=0)]
-    writer = _writer(path, config.fps, (config.width, config.height), fixed[:32])
-    body, part, space = task.body, task.part, task.observation_space
-    start = task.body_posture(np.zeros(task.action_space.motor_dim))
-    physical = task.mode == "physical"
-    results: list[ReplayedMovement] = []
-    paint = {} if colours is None else {part: np.asarray(colours, dtype=float)}
-    try:
-        view = SkinView(
-            body,
-            part=part,
-            width=overlay.picture_size[0],
-            height=overlay.picture_size[1],
-            fast=True,
-            arm_alpha=0.15,
-            arm_skin_alpha=0.04,
-            pen_alpha=0.6,
-            view=_VIEWS.get((task.hand, part)),
-        )
-        with view:
-            view.paint(paint, default=_OTHER_PARTS_RGBA, enlarge={part: list(enlarge)})
-            for k, movement in enumerate(movements):
-                q = task.action_space.validate(movement.command)
-                trajectory: list[np.ndarray] = []
-                outcome = body.reach(
-                    task.body_posture(q),
-                    mode=task.mode,
-                    start=start,
-                    rng=rng,
-                    trajectory=trajectory,
-                )
-                touch = task.touch_of(outcome)
-                touched = None if touch is None else int(touch.taxel)
-                error = math.nan
-                if touched is not None and movement.target is not None:
-                    error = float(space.taxel_error(movement.target, touched))
-                aim = [] if movement.target is None else [Ring(part, movement.target, TARGET_RGBA)]
-                picked = _frame_indices(
-                    len(trajectory), physical, movement.speed, config, body.config.timestep
-                )
-                for i in picked[:-1]:
-                    view.pose(trajectory[i])
-                    t = f"t = {i * body.config.timestep:.2f} s" if physical else f"sweep {i}"
-                    header = (title, movement.title, f"moving ({t})")
-                    writer.append(overlay.frame(view.render(aim), header))
-                view.pose(trajectory[picked[-1]])
-                exact = touched is not None and touched == movement.target
-                colour = TOUCHED_RGBA if exact or movement.target is None else OTHER_TOUCHED_RGBA
-                rings = aim + ([Ring(part, touched, colour, 0.010)] if touched is not None else [])
-                result = _result_text(task, movement, touched, error, outcome.settled)
-                header = (title, movement.title, result)
-                still = overlay.frame(view.render(rings), header)
-                hold = config.hold if movement.hold is None else movement.hold
-                n_hold = max(1, round(hold * config.fps))
-                writer.append(still, n_hold)
-                results.append(ReplayedMovement(movement, touched, error, len(picked) - 1 + n_hold))
-                if progress is not None:
-                    progress(k + 1, len(movements))
-    except BaseException:  # no half-written video under the real name
-        writer.abort()
-        raise
-    writer.close()
-    return results
+    return fixed[:32]
+
+
+@dataclass(frozen=True)
+class _Frames:
+    """Where a movement's frames go: drawn by ``view``, framed by ``overlay``, written by
+    ``writer``, under ``title``."""
+
+    view: SkinView
+    overlay: Overlay
+    writer: _Writer
+    title: str
+
+    def add(self, rings: list[Ring], header: tuple[str, ...], repeat: int = 1) -> None:
+        """Render the current pose with ``rings`` under ``header``; write it ``repeat`` times."""
+        self.writer.append(self.overlay.frame(self.view.render(rings), header), repeat)
+
+
+def _replay_movement(
+    task: SelfTouchTask,
+    movement: ReplayMovement,
+    start: np.ndarray,
+    rng: np.random.Generator,
+    config: VideoConfig,
+    frames: _Frames,
+) -> ReplayedMovement:
+    """Execute one movement anew and write its frames: the sweep, then the held final posture."""
+    body, part, physical = task.body, task.part, task.mode == "physical"
+    q = task.action_space.validate(movement.command)
+    trajectory: list[np.ndarray] = []
+    outcome = body.reach(
+        task.body_posture(q), mode=task.mode, start=start, rng=rng, trajectory=trajectory
+    )
+    touch = task.touch_of(outcome)
+    touched = None if touch is None else int(touch.taxel)
+    error = math.nan
+    if touched is not None and movement.target is not None:
+        error = float(task.observation_space.taxel_error(movement.target, touched))
+    aim = [] if movement.target is None else [Ring(part, movement.target, TARGET_RGBA)]
+    picked = _frame_indices(len(trajectory), physical, movement.speed, config, body.config.timestep)
+    for i in picked[:-1]:
+        frames.view.pose(trajectory[i])
+        t = f"t = {i * body.config.timestep:.2f} s" if physical else f"sweep {i}"
+        frames.add(aim, (frames.title, movement.title, f"moving ({t})"))
+    frames.view.pose(trajectory[picked[-1]])
+    exact = touched is not None and touched == movement.target
+    colour = TOUCHED_RGBA if exact or movement.target is None else OTHER_TOUCHED_RGBA
+    rings = aim + ([Ring(part, touched, colour, 0.010)] if touched is not None else [])
+    result = _result_text(task, movement, touched, error, outcome.settled)
+    hold = config.hold if movement.hold is None else movement.hold
+    n_hold = max(1, round(hold * config.fps))
+    frames.add(rings, (frames.title, movement.title, result), n_hold)
+    return ReplayedMovement(movement, touched, error, len(picked) - 1 + n_hold)
 
 
 def _result_text(
