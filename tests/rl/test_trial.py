@@ -163,7 +163,7 @@ def test_the_rl_study_preset_and_its_budget():
 
 
 def test_cli_budget_sets_the_movements_of_every_experiment(monkeypatch, tmp_path):
-    from selftouch import cli
+    from selftouch.cli import app as cli
 
     seen = {}
 

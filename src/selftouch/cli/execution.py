@@ -133,19 +133,9 @@ def _out_dir(text: str) -> Path:
     return Path(text)
 
 
-def execute(args: argparse.Namespace, parser: argparse.ArgumentParser, study: Any) -> int:
-    """Check where and how to run, run the study, draw the figures, print the results directory."""
-    from selftouch.experiments.parallel import (
-        DaskMissingError,
-        SchedulerError,
-        check_timeout,
-        check_workers,
-        connect,
-    )
-    from selftouch.experiments.results import ResultsError
-    from selftouch.experiments.runner import run_study
-    from selftouch.experiments.storage import default_results_dir
-    from selftouch.rl import RLMissingError
+def _check_options(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
+    """Exit with an argparse error naming the option for bad workers, timeouts or scheduler."""
+    from selftouch.experiments.parallel import check_timeout, check_workers
     from selftouch.validation import ParameterError
 
     for option, check in (
@@ -164,6 +154,18 @@ def execute(args: argparse.Namespace, parser: argparse.ArgumentParser, study: An
             f"argument --scheduler: must be a Dask scheduler address like tcp://host:8786. "
             f"Got {args.scheduler!r} instead."
         )
+
+
+def execute(args: argparse.Namespace, parser: argparse.ArgumentParser, study: Any) -> int:
+    """Check where and how to run, run the study, draw the figures, print the results directory."""
+    from selftouch.experiments.parallel import DaskMissingError, SchedulerError, connect
+    from selftouch.experiments.results import ResultsError
+    from selftouch.experiments.runner import run_study
+    from selftouch.experiments.storage import default_results_dir
+    from selftouch.rl import RLMissingError
+    from selftouch.validation import ParameterError
+
+    _check_options(args, parser)
     out = Path(args.out) if args.out is not None else default_results_dir(study)
     problem = _out_problem(out) or _foreign_problem(out, study)
     if problem is not None:

@@ -176,6 +176,19 @@ class DirectOptimization:
             opts["popsize"] = self.config.popsize
         return opts
 
+    def _real_fitness(
+        self, goal: np.ndarray, batch: np.ndarray, outcome: list[Touch | None]
+    ) -> list[float]:
+        """Fitness of executed commands: the distance of the touch to the goal, or for a miss the
+        penalty plus the forward model's predicted distance."""
+        values = []
+        for q, touch in zip(batch, outcome, strict=True):
+            if touch is not None:
+                values.append(math.dist(goal, touch.x))
+            else:
+                values.append(self.miss_penalty + math.dist(goal, self.forward.predict(q)))
+        return values
+
     def optimize(
         self,
         goal: np.ndarray,
@@ -214,13 +227,8 @@ class DirectOptimization:
                 assert execute is not None
                 outcome = execute(batch)
                 movements += len(batch)
-                values = []
-                for q, touch in zip(batch, outcome, strict=True):
-                    if touch is not None:
-                        touches += 1
-                        values.append(math.dist(goal, touch.x))
-                    else:
-                        values.append(self.miss_penalty + math.dist(goal, self.forward.predict(q)))
+                values = self._real_fitness(goal, batch, outcome)
+                touches += sum(touch is not None for touch in outcome)
                 results.extend(outcome)
             else:
                 predicted = self.forward.predict_batch(batch)
