@@ -150,23 +150,7 @@ def build_icub_spec(
         group = body.group(name)
         hand = name in HAND_LINK.values()
         bits = collision_bits(group, hand=hand, arms=ARMS, rule=options.collisions)
-        for k, mesh in enumerate(body.urdf.links[name].collision):
-            mesh_name = f"{name}_mesh_{k}"
-            if mesh_name not in mesh_names:
-                spec.add_mesh(name=mesh_name, file=str(mesh.file), scale=list(mesh.scale))
-                mesh_names.add(mesh_name)
-            contype, conaffinity = (0, 0) if name in skinned else bits
-            b.add_geom(
-                name=mesh_name,
-                type=mujoco.mjtGeom.mjGEOM_MESH,
-                meshname=mesh_name,
-                pos=list(mesh.xyz),
-                quat=_quat(rpy_matrix(mesh.rpy)),
-                contype=contype,
-                conaffinity=conaffinity,
-                group=_VISUAL_GROUP if name in skinned else 0,
-                rgba=_RGBA[group],
-            )
+        _add_meshes(spec, b, body, name, bits, name in skinned, mesh_names)
         if hand:
             side = next(s for s, h in HAND_LINK.items() if h == name)
             b.add_site(
@@ -191,6 +175,42 @@ def build_icub_spec(
                 limited=mujoco.mjtLimited.mjLIMITED_TRUE,
                 armature=options.armature,
             )
+    _add_actuators(spec, body, options)
+    return spec
+
+
+def _add_meshes(
+    spec: mujoco.MjSpec,
+    b: mujoco.MjsBody,
+    body: IcubBody,
+    name: str,
+    bits: tuple[int, int],
+    skinned: bool,
+    mesh_names: set[str],
+) -> None:
+    """The link's collision meshes (drawn only, in the visual group, under a skin)."""
+    group = body.group(name)
+    for k, mesh in enumerate(body.urdf.links[name].collision):
+        mesh_name = f"{name}_mesh_{k}"
+        if mesh_name not in mesh_names:
+            spec.add_mesh(name=mesh_name, file=str(mesh.file), scale=list(mesh.scale))
+            mesh_names.add(mesh_name)
+        contype, conaffinity = (0, 0) if skinned else bits
+        b.add_geom(
+            name=mesh_name,
+            type=mujoco.mjtGeom.mjGEOM_MESH,
+            meshname=mesh_name,
+            pos=list(mesh.xyz),
+            quat=_quat(rpy_matrix(mesh.rpy)),
+            contype=contype,
+            conaffinity=conaffinity,
+            group=_VISUAL_GROUP if skinned else 0,
+            rgba=_RGBA[group],
+        )
+
+
+def _add_actuators(spec: mujoco.MjSpec, body: IcubBody, options: IcubModelOptions) -> None:
+    """A position servo per actuated joint."""
     for name in body.actuated:
         joint = body.urdf.joint(name)
         actuator = spec.add_actuator(
@@ -200,7 +220,6 @@ def build_icub_spec(
             ctrlrange=[joint.low, joint.high],
         )
         actuator.set_to_position(kp=SERVO_KP, kv=2.0 * np.sqrt(SERVO_KP * options.armature))
-    return spec
 
 
 def _add_inertia(b: mujoco.MjsBody, body: IcubBody, name: str) -> None:

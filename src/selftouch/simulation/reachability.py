@@ -431,54 +431,74 @@ def movement_search(
     view = task.with_rng(rng)
     view.mode = "physical"
     space = task.action_space
-    n_taxels = task.observation_space.n_taxels
-    counts = np.zeros(n_taxels, dtype=int)
-    first = np.full(n_taxels, -1, dtype=int)
-    touching: list[np.ndarray] = []
-    touched: list[int] = []
-    done = 0
-
-    def run(q: np.ndarray) -> None:
-        touch = view.execute(q)
-        if touch is not None:
-            counts[touch.taxel] += 1
-            touching.append(q)
-            touched.append(touch.taxel)
-            if first[touch.taxel] < 0:
-                first[touch.taxel] = done // block
-
-    while done < n_movements:
-        n = min(block, n_movements - done)
-        third = n // 3
-        qs = [
-            rng.uniform(space.low, space.high, size=(n - 2 * third, space.motor_dim)),
-            np.clip(
-                space.home + rng.uniform(-spread, spread, size=(third, space.motor_dim)),
-                space.low,
-                space.high,
-            ),
-        ]
-        if touching:
-            seeds = np.array(touching)[rng.integers(0, len(touching), size=third)]
-            steps = rng.normal(0.0, step, size=seeds.shape)
-            qs.append(np.clip(seeds + steps, space.low, space.high))
-        else:
-            qs.append(rng.uniform(space.low, space.high, size=(third, space.motor_dim)))
-        for q in np.vstack(qs):
-            run(q)
-            done += 1
-    known_mask = np.zeros(n_taxels, dtype=bool) if known is None else np.asarray(known, bool)
+    log = _SearchLog(view, task.observation_space.n_taxels, block)
+    while log.done < n_movements:
+        n = min(block, n_movements - log.done)
+        for q in _block_commands(rng, space, n, spread, step, log.touching):
+            log.run(q)
+    known_mask = np.zeros(log.counts.size, dtype=bool) if known is None else np.asarray(known, bool)
     uv = task.observation_space.taxels
-    end = done + directed
+    end = log.done + directed
     sigmas = DIRECTED_SIGMAS
-    while done < end and touching:
-        missing = np.flatnonzero(~known_mask & (counts == 0))
+    while log.done < end and log.touching:
+        missing = np.flatnonzero(~known_mask & (log.counts == 0))
         if missing.size == 0:
             break
         goal = uv[int(rng.choice(missing))]
-        nearest = int(np.argmin(np.linalg.norm(uv[np.array(touched)] - goal, axis=1)))
-        sigma = sigmas[done % len(sigmas)]
+        nearest = int(np.argmin(np.linalg.norm(uv[np.array(log.touched)] - goal, axis=1)))
+        sigma = sigmas[log.done % len(sigmas)]
         step_q = rng.normal(0.0, sigma, space.motor_dim)
-        run(np.clip(touching[nearest] + step_q, space.low, space.high))
-        done += 1
-    return counts, first
+        log.run(np.clip(log.touching[nearest] + step_q, space.low, space.high))
+    return log.counts, log.first
+
+
+class _SearchLog:
+    """The movements of a search so far: touches per taxel, the block of each taxel's first
+    touch, and the commands that touched (with their taxels)."""
+
+    def __init__(self, view: SelfTouchTask, n_taxels: int, block: int) -> None:
+        self.view, self.block = view, block
+        self.counts = np.zeros(n_taxels, dtype=int)
+        self.first = np.full(n_taxels, -1, dtype=int)
+        self.touching: list[np.ndarray] = []
+        self.touched: list[int] = []
+        self.done = 0
+
+    def run(self, q: np.ndarray) -> None:
+        """Execute one movement and record its touch."""
+        touch = self.view.execute(q)
+        if touch is not None:
+            self.counts[touch.taxel] += 1
+            self.touching.append(q)
+            self.touched.append(touch.taxel)
+            if self.first[touch.taxel] < 0:
+                self.first[touch.taxel] = self.done // self.block
+        self.done += 1
+
+
+def _block_commands(
+    rng: np.random.Generator,
+    space: ActionSpace,
+    n: int,
+    spread: float,
+    step: float,
+    touching: list[np.ndarray],
+) -> np.ndarray:
+    """``n`` commands: a third uniform over the limits, a third within ``spread`` of home, a third
+    a Gaussian ``step`` from a command that touched (uniform while none has)."""
+    third = n // 3
+    qs = [
+        rng.uniform(space.low, space.high, size=(n - 2 * third, space.motor_dim)),
+        np.clip(
+            space.home + rng.uniform(-spread, spread, size=(third, space.motor_dim)),
+            space.low,
+            space.high,
+        ),
+    ]
+    if touching:
+        seeds = np.array(touching)[rng.integers(0, len(touching), size=third)]
+        steps = rng.normal(0.0, step, size=seeds.shape)
+        qs.append(np.clip(seeds + steps, space.low, space.high))
+    else:
+        qs.append(rng.uniform(space.low, space.high, size=(third, space.motor_dim)))
+    return np.vstack(qs)
