@@ -68,59 +68,21 @@ def hand_touch(
     if group == f"{other[0]}_arm":
         names = names + ARM_JOINTS[other]
     low, high = body.joint_limits(names)
-    address = np.array([model.joint(n).qposadr[0] for n in names])
-    data = mujoco.MjData(model)
-    hand_geoms = [
-        g for g in range(model.ngeom) if model.body(model.geom_bodyid[g]).name == HAND_LINK[side]
-    ]
-    hand = next(g for g in hand_geoms if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_MESH)
-    module = model.geom(module_mesh_name(part, int(skin.triangle[taxel]))).id
-    link = model.body(skin.link).id
-    top = skin.positions[taxel] + skin.footprint.thickness * skin.normals[taxel]
-    prefix = f"skin_{part}_"
-
-    def pose(q: np.ndarray) -> None:
-        data.qpos[:] = 0.0
-        data.qpos[address] = np.clip(q, low, high)
-        mujoco.mj_fwdPosition(model, data)
-
-    def stray() -> float:
-        """Penetration of every contact other than the hand on the part's skin (m, plus 2 mm each)."""
-        total = 0.0
-        for c in data.contact[: data.ncon]:
-            a, b = model.geom(c.geom1).name, model.geom(c.geom2).name
-            good = (c.geom1 in hand_geoms and b.startswith(prefix)) or (
-                c.geom2 in hand_geoms and a.startswith(prefix)
-            )
-            if not good:
-                total += max(0.0, -c.dist) + 0.002
-        return total
-
-    def error_of() -> tuple[np.ndarray, float]:
-        fromto = np.zeros(6)
-        dist = mujoco.mj_geomDistance(model, data, hand, module, 0.5, fromto)
-        target = top @ data.xmat[link].reshape(3, 3).T + data.xpos[link]
-        return fromto[:3] - target, dist
-
-    def residual(q: np.ndarray) -> np.ndarray:
-        pose(q)
-        offset, dist = error_of()
-        return np.concatenate([offset * 100.0, [(dist + _PENETRATION) * 300.0], [30.0 * stray()]])
-
+    problem = _HandOnTaxel(model, part, taxel, names, low, high, HAND_LINK[side])
     guesses = [np.array([start.get(n, 0.0) for n in names]) for start in initial]
     guesses += [rng.uniform(low, high) for _ in range(starts)]
     best: Touch | None = None
     for guess in guesses:
-        solution = least_squares(residual, np.clip(guess, low, high), bounds=(low, high))
+        solution = least_squares(problem.residual, np.clip(guess, low, high), bounds=(low, high))
         q = np.clip(solution.x, low, high)
-        pose(q)
-        offset, _ = error_of()
+        problem.pose(q)
+        offset, _ = problem.error_of()
         touches = any(
-            module in (c.geom1, c.geom2) and hand in (c.geom1, c.geom2)
-            for c in data.contact[: data.ncon]
+            problem.module in (c.geom1, c.geom2) and problem.hand in (c.geom1, c.geom2)
+            for c in problem.data.contact[: problem.data.ncon]
         )
         error = float(np.linalg.norm(offset))
-        reached = bool(touches and stray() == 0.0 and error < REACH_TOLERANCE)
+        reached = bool(touches and problem.stray() == 0.0 and error < REACH_TOLERANCE)
         found = Touch(reached, {n: float(v) for n, v in zip(names, q, strict=True)}, error)
         if best is None or (found.reached, -found.error) > (best.reached, -best.error):
             best = found
@@ -128,6 +90,70 @@ def hand_touch(
             break
     assert best is not None
     return best
+
+
+class _HandOnTaxel:
+    """The least-squares problem of :func:`hand_touch`: the hand's mesh onto one taxel's top,
+    slightly pressed into its module, and no other contact."""
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        part: str,
+        taxel: int,
+        names: tuple[str, ...],
+        low: np.ndarray,
+        high: np.ndarray,
+        hand_link: str,
+    ) -> None:
+        skin = icub_skin_part(part).skin
+        self.model, self.low, self.high = model, low, high
+        self.address = np.array([model.joint(n).qposadr[0] for n in names])
+        self.data = mujoco.MjData(model)
+        self.hand_geoms = [
+            g for g in range(model.ngeom) if model.body(model.geom_bodyid[g]).name == hand_link
+        ]
+        self.hand = next(
+            g for g in self.hand_geoms if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_MESH
+        )
+        self.module = model.geom(module_mesh_name(part, int(skin.triangle[taxel]))).id
+        self.link = model.body(skin.link).id
+        self.top = skin.positions[taxel] + skin.footprint.thickness * skin.normals[taxel]
+        self.prefix = f"skin_{part}_"
+
+    def pose(self, q: np.ndarray) -> None:
+        """Set the joints (clipped to their limits; the others at 0) and find the contacts."""
+        self.data.qpos[:] = 0.0
+        self.data.qpos[self.address] = np.clip(q, self.low, self.high)
+        mujoco.mj_fwdPosition(self.model, self.data)
+
+    def stray(self) -> float:
+        """Penetration of every contact other than the hand on the part's skin (m, plus 2 mm each)."""
+        model, data = self.model, self.data
+        total = 0.0
+        for c in data.contact[: data.ncon]:
+            a, b = model.geom(c.geom1).name, model.geom(c.geom2).name
+            good = (c.geom1 in self.hand_geoms and b.startswith(self.prefix)) or (
+                c.geom2 in self.hand_geoms and a.startswith(self.prefix)
+            )
+            if not good:
+                total += max(0.0, -c.dist) + 0.002
+        return total
+
+    def error_of(self) -> tuple[np.ndarray, float]:
+        """The hand's nearest point minus the taxel's top (m), and the hand-module distance."""
+        fromto = np.zeros(6)
+        dist = mujoco.mj_geomDistance(self.model, self.data, self.hand, self.module, 0.5, fromto)
+        target = self.top @ self.data.xmat[self.link].reshape(3, 3).T + self.data.xpos[self.link]
+        return fromto[:3] - target, dist
+
+    def residual(self, q: np.ndarray) -> np.ndarray:
+        """The weighted residuals at ``q``: offset (cm), pressing depth, stray contacts."""
+        self.pose(q)
+        offset, dist = self.error_of()
+        return np.concatenate(
+            [offset * 100.0, [(dist + _PENETRATION) * 300.0], [30.0 * self.stray()]]
+        )
 
 
 def main() -> None:  # pragma: no cover - prints the docs' table
