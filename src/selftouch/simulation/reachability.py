@@ -453,16 +453,13 @@ def movement_search(
 
 
 class _SearchLog:
-    """The movements of a search so far: touches per taxel, the block of each taxel's first
-    touch, and the commands that touched (with their taxels)."""
+    """A search's record: touches per taxel, each taxel's first block, the touching commands."""
 
     def __init__(self, view: SelfTouchTask, n_taxels: int, block: int) -> None:
-        self.view, self.block = view, block
-        self.counts = np.zeros(n_taxels, dtype=int)
-        self.first = np.full(n_taxels, -1, dtype=int)
+        self.view, self.block, self.done = view, block, 0
+        self.counts, self.first = np.zeros(n_taxels, dtype=int), np.full(n_taxels, -1, dtype=int)
         self.touching: list[np.ndarray] = []
         self.touched: list[int] = []
-        self.done = 0
 
     def run(self, q: np.ndarray) -> None:
         """Execute one movement and record its touch."""
@@ -484,8 +481,7 @@ def _block_commands(
     step: float,
     touching: list[np.ndarray],
 ) -> np.ndarray:
-    """``n`` commands: a third uniform over the limits, a third within ``spread`` of home, a third
-    a Gaussian ``step`` from a command that touched (uniform while none has)."""
+    """``n`` commands: uniform, near home, and steps from touching commands (a third each)."""
     third = n // 3
     qs = [
         rng.uniform(space.low, space.high, size=(n - 2 * third, space.motor_dim)),
