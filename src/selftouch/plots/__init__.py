@@ -22,7 +22,7 @@ import importlib
 from typing import Any
 
 #: Public name -> the submodule that defines it. Names are imported on first use, so the command
-#: line can build its parser (``plots.cli``, ``plots.replay``) without importing matplotlib.
+#: line can build its parser (``selftouch.cli``) without importing matplotlib.
 _EXPORTS = {
     **dict.fromkeys(("bootstrap_ci", "holm", "mean_ci", "welch_test"), "analysis"),
     **dict.fromkeys(
