@@ -40,15 +40,12 @@ LAYERS: tuple[frozenset[str], ...] = tuple(
 # everything else is checked for real. A test below fails when an entry is no longer needed.
 ALLOWED_LONG_MODULES = frozenset(
     {
-        "selftouch.experiments.config",
         "selftouch.experiments.results",
         "selftouch.experiments.parallel",
-        "selftouch.gym.env",
     }
 )
 ALLOWED_LONG_FUNCTIONS = frozenset(
     {
-        "selftouch.gym.env.SelfTouchEnv.__init__",
         "selftouch.experiments.whole_body.run_whole_body_trial",
         "selftouch.experiments.trial.run_trial",
         "selftouch.experiments.rl_trial.run_rl_trial",

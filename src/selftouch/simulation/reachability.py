@@ -32,6 +32,7 @@ from scipy.optimize import least_squares
 
 from selftouch.interface import ActionSpace
 from selftouch.simulation.body import Mode
+from selftouch.simulation.search_log import SearchLog, block_commands
 from selftouch.simulation.task import HAND_ROLES, SelfTouchTask
 from selftouch.validation import Interval, Options, ParameterError
 
@@ -79,16 +80,17 @@ class _StaticTouch:
         for gid, info in contacts.module_of_geom.items():
             self.target_mask[gid] = info.part == task.part
         tips = [g for g in range(model.ngeom) if self.limb_mask[g] and contacts.role[g] == "tip"]
-        if len(tips) != 1:
-            raise ValueError(f"The acting limb {limb!r} needs exactly one pen tip geom.")
-        tip = tips[0]
-        # effectors: (body id, point in that body's frame, goal offset along the taxel normal)
+        if len(tips) > 1:
+            raise ValueError(f"The acting limb {limb!r} needs at most one pen tip geom.")
+        # effectors: (body id, point in that body's frame, goal offset along the taxel normal);
+        # none for a hand without a pen (the iCub's): the search then only samples postures
         self.effectors: list[tuple[int, np.ndarray, float]] = [
             (
                 int(model.geom_bodyid[tip]),
                 model.geom_pos[tip].copy(),
                 float(model.geom_size[tip, 0]) - _PRESS,
             )
+            for tip in tips
         ]
         skin = body.skin[task.part]
         self.link = model.body(skin.link).id
@@ -250,7 +252,8 @@ def static_search(
     the postures that touched; then, for each taxel not found, inverse kinematics puts the pen
     tip onto it, from the ``n_starts`` samples where the tip is nearest (for every taxel the pen
     was not found on). ``max_depth`` (m) is the deepest any geom of the acting arm may sink into
-    the body; ``tolerance`` (m) the largest distance of an IK solution from its goal.
+    the body; ``tolerance`` (m) the largest distance of an IK solution from its goal. A hand
+    without a pen tip geom (the iCub's) gets the sampling and refinement only.
     """
     task = _check_task(owner, task)
     if not isinstance(rng, np.random.Generator):
@@ -298,6 +301,8 @@ def static_search(
             break
         seeds = np.array(touching)[rng.integers(0, len(touching), size=half)]
         test(np.clip(seeds + rng.normal(0.0, 0.15, size=seeds.shape), space.low, space.high))
+    if not static.effectors:  # no pen tip: no inverse kinematics
+        return by_pen, by_other
     poses = np.array([static.poses(q) for q in samples])
     for missing in np.flatnonzero(~by_pen):
         _solve(static, space, samples, poses, 0, int(missing), n_starts, tolerance, mark)
@@ -431,10 +436,10 @@ def movement_search(
     view = task.with_rng(rng)
     view.mode = "physical"
     space = task.action_space
-    log = _SearchLog(view, task.observation_space.n_taxels, block)
+    log = SearchLog(view, task.observation_space.n_taxels, block)
     while log.done < n_movements:
         n = min(block, n_movements - log.done)
-        for q in _block_commands(rng, space, n, spread, step, log.touching):
+        for q in block_commands(rng, space, n, spread, step, log.touching):
             log.run(q)
     known_mask = np.zeros(log.counts.size, dtype=bool) if known is None else np.asarray(known, bool)
     uv = task.observation_space.taxels
@@ -450,51 +455,3 @@ def movement_search(
         step_q = rng.normal(0.0, sigma, space.motor_dim)
         log.run(np.clip(log.touching[nearest] + step_q, space.low, space.high))
     return log.counts, log.first
-
-
-class _SearchLog:
-    """A search's record: touches per taxel, each taxel's first block, the touching commands."""
-
-    def __init__(self, view: SelfTouchTask, n_taxels: int, block: int) -> None:
-        self.view, self.block, self.done = view, block, 0
-        self.counts, self.first = np.zeros(n_taxels, dtype=int), np.full(n_taxels, -1, dtype=int)
-        self.touching: list[np.ndarray] = []
-        self.touched: list[int] = []
-
-    def run(self, q: np.ndarray) -> None:
-        """Execute one movement and record its touch."""
-        touch = self.view.execute(q)
-        if touch is not None:
-            self.counts[touch.taxel] += 1
-            self.touching.append(q)
-            self.touched.append(touch.taxel)
-            if self.first[touch.taxel] < 0:
-                self.first[touch.taxel] = self.done // self.block
-        self.done += 1
-
-
-def _block_commands(
-    rng: np.random.Generator,
-    space: ActionSpace,
-    n: int,
-    spread: float,
-    step: float,
-    touching: list[np.ndarray],
-) -> np.ndarray:
-    """``n`` commands: uniform, near home, and steps from touching commands (a third each)."""
-    third = n // 3
-    qs = [
-        rng.uniform(space.low, space.high, size=(n - 2 * third, space.motor_dim)),
-        np.clip(
-            space.home + rng.uniform(-spread, spread, size=(third, space.motor_dim)),
-            space.low,
-            space.high,
-        ),
-    ]
-    if touching:
-        seeds = np.array(touching)[rng.integers(0, len(touching), size=third)]
-        steps = rng.normal(0.0, step, size=seeds.shape)
-        qs.append(np.clip(seeds + steps, space.low, space.high))
-    else:
-        qs.append(rng.uniform(space.low, space.high, size=(third, space.motor_dim)))
-    return np.vstack(qs)
