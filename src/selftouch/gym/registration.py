@@ -11,7 +11,8 @@ that ``import selftouch.gym`` stays cheap). v1's defaults changed before its fir
 id                            task version
 ============================  =====================================================
 ``selftouch/SelfTouch-v0``    ``nao-skin-2/task-1`` (no longer registered)
-``selftouch/SelfTouch-v1``    ``nao-skin-3/task-1`` (physical mode by default, motor noise)
+``selftouch/SelfTouch-v1``    ``nao-skin-3/task-1`` (physical mode by default, motor noise),
+                              ``nao-skin-3/task-2`` (the pruned model: bit-identical movements)
 ============================  =====================================================
 
 Registration is Gymnasium's usual one: importing :mod:`selftouch.gym` registers the ids (cheaply:
@@ -31,7 +32,12 @@ __all__ = ["ENV_VERSIONS", "ENV_NAME", "env_id", "ENV_ID", "register_envs", "DEF
 DEFAULT_MAX_STEPS = 5
 
 #: Environment version of each task version (append a line when ``TASK_VERSION`` changes).
-ENV_VERSIONS: dict[str, int] = {"nao-skin-2/task-1": 0, "nao-skin-3/task-1": 1}
+#: A task version whose movements are bit-identical to the previous one's keeps its id.
+ENV_VERSIONS: dict[str, int] = {
+    "nao-skin-2/task-1": 0,
+    "nao-skin-3/task-1": 1,
+    "nao-skin-3/task-2": 1,
+}
 #: Namespace/name of the environment, without its version.
 ENV_NAME = "selftouch/SelfTouch"
 

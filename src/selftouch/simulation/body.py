@@ -22,6 +22,8 @@ Where the physical mode differs from the original (Gazebo 9 + ROS):
 - Collisions (``BodyConfig.collisions``): ``"hand"`` is the original's rule (only the hand's links
   collide with other body parts, ``simulation.model``); ``"all"`` also lets the upper arm and
   forearm collide.
+- Pruning (``BodyConfig.prune``, on for every task ``make_nao_task`` builds): the model leaves
+  out the collision geoms the actuated limbs can never bring into contact (``simulation.model``).
 - Motor noise: Gazebo's servo and contact simulation did not repeat exactly; MuJoCo does, so the
   body adds its own seeded execution noise (``BodyConfig.motor_noise``, rad, default
   ``robot.nao.DEFAULT_MOTOR_NOISE``): per movement, one Gaussian draw for every actuated joint is
@@ -105,6 +107,12 @@ class BodyConfig:
     )
     """``"hand"`` (the original's rule: only the hands collide with other body parts) or ``"all"``
     (the upper arms and forearms too)."""
+    prune: bool = param(
+        False, constraint=Options((False, True)), doc="Build only the geoms that can touch."
+    )
+    """Leave out of the MuJoCo model the collision geoms that no movement of the actuated limbs
+    can bring into contact (``simulation.model.kept_geoms``): contact is unchanged for every pair
+    that can occur, and a physical step is cheaper. Pictures always draw the full body."""
     motor_noise: float = param(
         DEFAULT_MOTOR_NOISE, constraint=_NON_NEGATIVE, doc="Std (rad) of the execution noise."
     )
@@ -183,13 +191,15 @@ class Body:
         self.skin: dict[str, SkinPart] = {
             spec.name: build_skin_part(spec, self.config.resolution) for spec in robot.skin
         }
-        #: what the MuJoCo model is built from (rendering adds taxel visuals to the same options)
+        #: what the MuJoCo model is built from (rendering adds taxel visuals to the same options,
+        #: unpruned)
         self.model_options = ModelOptions(
             actuated=self.joint_names,
             skin_parts=tuple(self.skin.values()),
             timestep=self.config.timestep,
             servo_timeconst=self.config.servo_timeconst,
             collisions=self.config.collisions,
+            prune=self.config.prune,
         )
         self.model = build_model(robot, self.model_options)
         self.low, self.high = robot.joint_limits(self.joint_names)

@@ -22,7 +22,7 @@ from selftouch.robot.description import RobotDescription
 from selftouch.simulation.model import casing_body_name, module_mesh_name
 from selftouch.skin.layout import SkinPart
 
-__all__ = ["Mode", "SkinContact", "ReachOutcome", "ContactReader"]
+__all__ = ["Mode", "SkinContact", "ReachOutcome", "ContactReader", "geom_roles"]
 
 Mode = Literal["fast", "physical"]
 
@@ -143,6 +143,19 @@ class Touches:
     contacts: int
 
 
+def geom_roles(robot: RobotDescription) -> dict[str, tuple[str, str]]:
+    """Role and limb (link group) of every collision geom of ``robot``'s full model, by name."""
+    roles: dict[str, tuple[str, str]] = {
+        g.name: (g.role, link.group) for link in robot.links for g in link.geoms
+    }
+    for spec in robot.skin:
+        roles.update({g.name: (g.role, spec.group) for g in spec.backing})
+        roles.update(
+            {module_mesh_name(spec.name, k): ("skin", spec.group) for k in range(len(spec.modules))}
+        )
+    return roles
+
+
 class ContactReader:
     """Reads the skin touches off the contacts of a model generated from ``robot``.
 
@@ -165,26 +178,19 @@ class ContactReader:
         self.skin = skin
         self.sensing = set(sensing)
         self.module_of_geom: dict[int, _ModuleInfo] = {}
+        built = {m.geom(g).name for g in range(m.ngeom)}  # a pruned model lacks some modules
         for part in skin.values():
             body = m.body(casing_body_name(part.name)).id
             for k in range(part.n_modules):
+                if module_mesh_name(part.name, k) not in built:
+                    continue
                 gid = m.geom(module_mesh_name(part.name, k)).id
                 self.module_of_geom[gid] = _ModuleInfo(part.name, k, body)
         #: role (``tip``, ``pen``, ``skin``, ...) and limb (``r_arm``, ``body``, ...) of every geom
         self.role: dict[int, str] = {}
         self.limb: dict[int, str] = {}
         self.radius = np.zeros(m.ngeom)
-        roles: dict[str, tuple[str, str]] = {
-            g.name: (g.role, link.group) for link in robot.links for g in link.geoms
-        }
-        for spec in robot.skin:
-            roles.update({g.name: (g.role, spec.group) for g in spec.backing})
-            roles.update(
-                {
-                    module_mesh_name(spec.name, k): ("skin", spec.group)
-                    for k in range(len(spec.modules))
-                }
-            )
+        roles = geom_roles(robot)
         curved = {
             int(mujoco.mjtGeom.mjGEOM_SPHERE),
             int(mujoco.mjtGeom.mjGEOM_CAPSULE),

@@ -19,6 +19,24 @@ Collision filtering (``contype``/``conaffinity`` bits, see :func:`collision_bits
 - ``"all"``: static parts (torso, head) collide with every arm and not with each other; an arm
   collides with the static parts and with the other arms (every link), never with itself.
 
+Pruning (``ModelOptions.prune``, :func:`kept_geoms`): a task's model may leave out the collision
+geoms that no movement it allows can bring into contact, so that MuJoCo's collision pass does not
+visit them (collision is most of a physical step). A pair of geoms can never touch when
+
+1. the collision rule's bits refuse it (e.g. under ``"hand"`` an upper arm and the torso);
+2. neither geom moves (no actuated joint between it and the root): MuJoCo never collides two
+   bodies welded to the world;
+3. one is a *resting* arm's forearm, hand, pen, pen tip, wrist casing or wrist skin
+   (:data:`OUT_OF_REACH_ROLES`: an arm with no actuated joint hangs at q = 0 beside the torso) and
+   the other moves: over the moving arm's (and head's) whole joint box the nearest approach is
+   1.6 cm (right arm moving) and 2.8 cm (left arm), found by sampling 20 000 postures and
+   minimising locally from the 8 nearest; ``tests/simulation/test_pruning.py`` rechecks it.
+
+A geom is left out when every pair it forms is impossible; every pair that can occur keeps both its
+geoms, with the same numbers and the same order within their bodies, so contact is unaffected.
+Only the resting arm's upper arm is not covered by 3: the moving hand can reach it. Visual-only
+geoms (taxel visuals) always stay; rendering builds the full model (``prune=False``).
+
 Precision: numbers enter the model rounded to 9 significant digits (the servo damping, the
 armature, the command filter's time constant and the link inertias to 6), the precision of the
 XML text this model was first generated as. The rounding is far below any physical tolerance
@@ -50,10 +68,14 @@ __all__ = [
     "MODULE_THICKNESS",
     "Collisions",
     "collision_bits",
+    "kept_geoms",
+    "OUT_OF_REACH_ROLES",
 ]
 
 Collisions = Literal["hand", "all"]
 
+#: Roles of a resting arm's geoms that no moving limb can reach (module docstring, Pruning).
+OUT_OF_REACH_ROLES: frozenset[str] = frozenset({"forearm", "hand", "pen", "tip", "casing", "skin"})
 #: Depth of the skin-module prisms behind the taxel plane (m).
 MODULE_THICKNESS: float = 0.003
 _GREY, _LIGHT_GREY = (0.82, 0.82, 0.80, 1.0), (0.75, 0.75, 0.73, 1.0)
@@ -98,6 +120,8 @@ class ModelOptions:
             the hand follows the straight joint-space path more closely.
         collisions: which geoms collide (module docstring): ``"hand"`` (the original's rule) or
             ``"all"``.
+        prune: leave out the collision geoms that no movement of the actuated joints can bring
+            into contact (:func:`kept_geoms`); contact is unaffected for every pair that can occur.
     """
 
     actuated: tuple[str, ...]
@@ -107,6 +131,7 @@ class ModelOptions:
     armature: float = 0.01
     servo_timeconst: float = 0.0
     collisions: Collisions = "hand"
+    prune: bool = False
 
 
 def _decimal(values: ArrayLike, digits: int = 9) -> list[float]:
@@ -139,6 +164,89 @@ def collision_bits(
     if hand:  # everything except its own arm
         return hand_bit[group], 1 + sum(arm_bit[a] | hand_bit[a] for a in others)
     return arm_bit[group], sum(hand_bit[a] for a in others)
+
+
+@dataclass(frozen=True)
+class _CollisionGeom:
+    """A collision geom as the model builds it: its body, link group, bits and whether it moves."""
+
+    name: str
+    body: str
+    group: str
+    role: str
+    bits: tuple[int, int]
+    moving: bool
+
+
+def _collision_geoms(robot: RobotDescription, options: ModelOptions) -> list[_CollisionGeom]:
+    """Every collision geom (link primitives, casings, skin modules) ``build_spec`` would add."""
+    arms = tuple(robot.arm_groups)
+    hands = set(robot.arm_groups.values())
+    parent = {j.child: j for j in robot.joints}
+
+    def moving(link: str) -> bool:
+        joint = parent.get(link)
+        return joint is not None and (joint.name in options.actuated or moving(joint.parent))
+
+    def bits(group: str, link: str) -> tuple[int, int]:
+        return collision_bits(group, hand=link in hands, arms=arms, rule=options.collisions)
+
+    found = [
+        _CollisionGeom(g.name, link.name, link.group, g.role, bits(link.group, link.name), False)
+        for link in robot.links
+        for g in link.geoms
+    ]
+    for part in options.skin_parts:
+        spec = robot.skin_part(part.name)
+        b = bits(spec.group, part.link)
+        found += [
+            _CollisionGeom(g.name, part.link, spec.group, g.role, b, False) for g in spec.backing
+        ]
+        found += [
+            _CollisionGeom(
+                module_mesh_name(part.name, m),
+                casing_body_name(part.name),
+                spec.group,
+                "skin",
+                b,
+                False,
+            )
+            for m in range(part.n_modules)
+        ]
+    link_of = {casing_body_name(p.name): p.link for p in options.skin_parts}
+    return [
+        _CollisionGeom(g.name, g.body, g.group, g.role, g.bits, moving(link_of.get(g.body, g.body)))
+        for g in found
+    ]
+
+
+def kept_geoms(robot: RobotDescription, options: ModelOptions) -> frozenset[str]:
+    """Names of the collision geoms some movement of ``options.actuated`` can bring into contact.
+
+    The rule is the module docstring's (Pruning). For the Nao's paper tasks it keeps, with the
+    right hand acting (the left hand mirrors it):
+
+    - torso or head target (the right arm moves; for the head the head too), ``"hand"`` rule:
+      the torso, the head and their skin, the left upper arm (the right hand can reach all of
+      them), the right hand group (hand, pen, tip, wrist casing, wrist skin). Left out: the left
+      forearm, hand group and wrist skin (out of reach), and the right upper arm and forearm
+      (under ``"hand"`` they collide only with the left hand group).
+    - the same with ``"all"``: also the right upper arm and forearm (they collide with the torso,
+      the head and the left upper arm).
+    - a wrist target (both arms move): everything.
+    """
+    geoms = _collision_geoms(robot, options)
+    resting = {g for g in robot.arm_groups if not any(x.moving for x in geoms if x.group == g)}
+    far = [g.group in resting and g.role in OUT_OF_REACH_ROLES for g in geoms]
+    kept: set[str] = set()
+    for i, a in enumerate(geoms):
+        for j in range(i + 1, len(geoms)):
+            b = geoms[j]
+            if not (a.moving or b.moving) or (far[i] and b.moving) or (far[j] and a.moving):
+                continue
+            if a.bits[0] & b.bits[1] or b.bits[0] & a.bits[1]:
+                kept.update((a.name, b.name))
+    return frozenset(kept)
 
 
 def casing_body_name(part: str) -> str:
@@ -174,9 +282,12 @@ def build_spec(robot: RobotDescription, options: ModelOptions) -> mujoco.MjSpec:
     spec.default.geom.friction = [0.5, 0.005, 0.0001]
     spec.default.geom.condim = 3
     _add_scenery(spec)
+    kept = kept_geoms(robot, options) if options.prune else None
     for part in options.skin_parts:
         outline = part.module_outline()
         for m in range(part.n_modules):
+            if kept is not None and module_mesh_name(part.name, m) not in kept:
+                continue
             top = outline[m]
             bottom = top - MODULE_THICKNESS * part.module_rotations[m][:, 2]
             spec.add_mesh(
@@ -184,7 +295,7 @@ def build_spec(robot: RobotDescription, options: ModelOptions) -> mujoco.MjSpec:
                 uservert=_decimal(np.concatenate([top, bottom])),
             )
     root = spec.worldbody.add_body(name=robot.root, pos=[0.0, 0.0, 0.0])
-    _add_link(spec, root, robot, options, robot.root)
+    _add_link(spec, root, robot, options, robot.root, kept)
     for a, b in robot.contact_excludes:
         spec.add_exclude(bodyname1=a, bodyname2=b)
     for name in options.actuated:
@@ -227,8 +338,12 @@ def _add_link(
     robot: RobotDescription,
     options: ModelOptions,
     link_name: str,
+    kept: frozenset[str] | None,
 ) -> None:
-    """Fill ``body`` with link ``link_name``: inertia, geoms, skin casings, then the child links."""
+    """Fill ``body`` with link ``link_name``: inertia, geoms, skin casings, then the child links.
+
+    ``kept``: the collision geoms to build (``None``: all).
+    """
     link = robot.link(link_name)
     arms = tuple(robot.arm_groups)
     hand = link_name in robot.arm_groups.values()
@@ -242,16 +357,20 @@ def _add_link(
     body.explicitinertial = True
     body.mass, body.inertia, body.ipos = _decimal(link.mass)[0], inertia, [0.0, 0.0, 0.0]
     for geom in link.geoms:
-        _add_geom(body, geom, link.group, bits(link.group))
+        if kept is None or geom.name in kept:
+            _add_geom(body, geom, link.group, bits(link.group))
     for part in options.skin_parts:
         if part.link != link_name:
             continue
         part_spec = robot.skin_part(part.name)
         contype, conaffinity = bits(part_spec.group)
         for geom in part_spec.backing:
-            _add_geom(body, geom, part_spec.group, (contype, conaffinity))
+            if kept is None or geom.name in kept:
+                _add_geom(body, geom, part_spec.group, (contype, conaffinity))
         casing = body.add_body(name=casing_body_name(part.name), pos=_decimal(part.casing_offset))
         for m in range(part.n_modules):
+            if kept is not None and module_mesh_name(part.name, m) not in kept:
+                continue
             casing.add_geom(
                 name=module_mesh_name(part.name, m),
                 type=mujoco.mjtGeom.mjGEOM_MESH,
@@ -275,7 +394,7 @@ def _add_link(
                 limited=mujoco.mjtLimited.mjLIMITED_TRUE,
                 armature=_decimal(options.armature, 6)[0],
             )
-        _add_link(spec, child, robot, options, joint.child)
+        _add_link(spec, child, robot, options, joint.child, kept)
 
 
 def _add_geom(body: mujoco.MjsBody, geom: Geom, group: str, bits: tuple[int, int]) -> None:

@@ -27,6 +27,7 @@ import numpy as np
 from selftouch import palette
 from selftouch.atomic import atomic_file
 from selftouch.simulation.body import Body, ReachOutcome
+from selftouch.simulation.contacts import geom_roles
 from selftouch.simulation.model import build_model, taxel_geom_name
 
 __all__ = [
@@ -66,7 +67,7 @@ _VIEWS = {
 
 def visual_model(body: Body) -> mujoco.MjModel:
     """A copy of ``body``'s MuJoCo model with a visible, non-colliding geom per taxel."""
-    options = dataclasses.replace(body.model_options, taxel_visuals=True)
+    options = dataclasses.replace(body.model_options, taxel_visuals=True, prune=False)
     return build_model(body.robot, options)
 
 
@@ -182,8 +183,9 @@ class SkinView:
         arms = set(body.robot.arm_groups)
         arm_parts = [spec.name for spec in body.robot.skin if spec.group in arms]
         arm_taxels = {int(g) for p in arm_parts for g in self._taxel_geoms[p]}
-        limb = {body.model.geom(g).name: body.contacts.limb[g] for g in range(body.model.ngeom)}
-        role = {body.model.geom(g).name: body.contacts.role[g] for g in range(body.model.ngeom)}
+        roles = geom_roles(body.robot)  # the full body's, also where the physics model is pruned
+        limb = {name: group for name, (_, group) in roles.items()}
+        role = {name: kind for name, (kind, _) in roles.items()}
         for gid in range(self.model.ngeom):
             name = self.model.geom(gid).name
             if gid in arm_taxels:
@@ -357,11 +359,7 @@ class SkinView:
         arms = set(body.robot.arm_groups)
         arm_parts = [spec.name for spec in body.robot.skin if spec.group in arms]
         ids = {int(g) for p in arm_parts for g in self._taxel_geoms[p]}
-        names = {
-            body.model.geom(g).name
-            for g in range(body.model.ngeom)
-            if body.contacts.limb[g] in arms
-        }
+        names = {name for name, (_, group) in geom_roles(body.robot).items() if group in arms}
         ids |= {g for g in range(self.model.ngeom) if self.model.geom(g).name in names}
         return np.array(sorted(ids), dtype=int)
 

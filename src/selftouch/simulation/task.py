@@ -54,7 +54,8 @@ Hand = Literal["right", "left"]
 #: (with its skin) together.
 HAND_ROLES: frozenset[str] = frozenset({"tip", "pen", "hand", "casing", "skin"})
 #: Version of the task's behaviour (body, projections, touch rule); saved with every result.
-TASK_VERSION = f"{BODY_VERSION}/task-1"
+#: task-2: the task's model leaves out the geoms it can never bring into contact (``prune``).
+TASK_VERSION = f"{BODY_VERSION}/task-2"
 _MIRRORED = {"ShoulderRoll", "ElbowYaw", "ElbowRoll", "WristYaw", "HeadYaw"}
 _HANDS = Options(tuple(ARM_JOINTS))
 _PARTS = Options(NAO.part_names)
@@ -277,8 +278,13 @@ def make_nao_task(
     motor_noise: float = DEFAULT_MOTOR_NOISE,
     start_jitter: float = 0.0,
     rng: np.random.Generator | None = None,
+    prune: bool = True,
 ) -> SelfTouchTask:
-    """A ready self-touch task on a freshly built Nao body (only the needed limbs actuated)."""
+    """A ready self-touch task on a freshly built Nao body (only the needed limbs actuated).
+
+    ``prune``: build the model without the geoms the task can never bring into contact
+    (``simulation.model.kept_geoms``; ``False``: the full model, as task version task-1 did).
+    """
     owner = "make_nao_task"
     _check(owner, "hand", hand, _HANDS)
     _check(owner, "part", part, _PARTS)
@@ -289,6 +295,7 @@ def make_nao_task(
     _check(owner, "collisions", collisions, Options(("hand", "all")))
     _check(owner, "motor_noise", motor_noise, Interval(float, 0.0, None))
     _check(owner, "start_jitter", start_jitter, Interval(float, 0.0, None))
+    _check(owner, "prune", prune, Options((False, True)))
     check_rng(rng, owner)
     if part == f"{hand[0]}_wrist":
         raise ParameterError(
@@ -306,6 +313,7 @@ def make_nao_task(
             collisions=collisions,
             motor_noise=motor_noise,
             start_jitter=start_jitter,
+            prune=prune,
         )
     )
     return SelfTouchTask(
