@@ -1,6 +1,7 @@
 """Movements per second of the simulated body, and the physical mode's agreement with its reference.
 
-Usage: python benchmarks/bench_reach.py [--repeats 3]
+Usage: python benchmarks/bench_reach.py [--repeats 3] [--prune-targets 200] [--prune-repeats 5]
+       [--test-targets 150] [--test-draws 4] [--permutations 2000]
 
 Speed: the default body (the original's hand-only collision rule, default motor noise from a
 seeded generator), right arm, both motion modes x both skin resolutions, on targets drawn around
@@ -14,9 +15,21 @@ Agreement: the physical mode with ``collisions="all"`` and no noise, on the 1000
 same body with each target moved by 1e-12 rad (a floating-point-sized change) agrees with itself
 on about 99 %: the physical outcome amplifies the last bit.
 
+Pruned against full (task version task-2 against task-1): the task's pruned model
+(``BodyConfig.prune``, ``simulation.model.kept_geoms``) and the full one, same default body
+otherwise (hand rule, default noise, right arm), physical mode, ``--prune-targets`` targets per
+pass; the two run interleaved in this process, ``--prune-repeats`` pass pairs in alternating
+order, each with the same seeded generator. ``pruned_speedup_<res>``: median over the pairs of
+the full pass's CPU time over the pruned pass's (a ratio, so it survives a loaded machine);
+``pruned_identical_<res>``: fraction of the movements whose outcome (part, taxel, final posture's
+bits) the two models give alike. Then the outcome test of ``physical_variants.py`` (its ``prune``
+variant against the default body, each with its own draws, and the sampling floor), with
+``--test-targets`` targets x ``--test-draws`` draws: ``pruned_p_<res>``, ``pruned_tv_<res>`` and
+``floor_tv_<res>``, ``floor_p_<res>``.
+
 The LAST line printed is one JSON object: ``{"fast_low", "fast_high", "physical_low",
-"physical_high", "physical_all_low", "physical_all_high"}`` (moves/s) and ``"agreement_low"``,
-``"agreement_high"`` (fractions). The original system needed 0.4 s (low-res) to 5 s (high-res)
+"physical_high", "physical_all_low", "physical_all_high"}`` (moves/s), ``"agreement_low"``,
+``"agreement_high"`` (fractions) and the pruned-vs-full keys above. The original system needed 0.4 s (low-res) to 5 s (high-res)
 per movement.
 """
 
@@ -50,6 +63,28 @@ def rate(body: Body, qs: np.ndarray, mode: str) -> tuple[float, float]:
     return len(qs) / (time.perf_counter() - start), float(np.mean([o.touched for o in outcomes]))
 
 
+def pruned_against_full(resolution: str, n: int, repeats: int) -> tuple[list[float], float]:
+    """Per interleaved pair, full CPU time / pruned CPU time; and the fraction of equal outcomes."""
+    full, pruned = (
+        Body(BodyConfig(resolution=resolution, actuated=("right",), prune=p))  # type: ignore[arg-type]
+        for p in (False, True)
+    )
+    qs = targets(full, n, seed=2)
+    ratios, same, total = [], 0, 0
+    for r in range(repeats):
+        seconds, found = {}, {}
+        for body in (full, pruned) if r % 2 == 0 else (pruned, full):
+            rng = np.random.default_rng(r)
+            start = time.process_time()
+            found[body] = [body.reach(q, mode="physical", rng=rng) for q in qs]
+            seconds[body] = time.process_time() - start
+        ratios.append(seconds[full] / seconds[pruned])
+        for a, b in zip(found[full], found[pruned], strict=True):
+            same += (a.part, a.taxel) == (b.part, b.taxel) and np.array_equal(a.final_q, b.final_q)
+            total += 1
+    return ratios, same / total
+
+
 def agreement(resolution: str) -> float:
     """Fraction of the reference targets where the physical mode gives the reference outcome."""
     from reference_outcomes import digest, reference_body, reference_targets
@@ -67,13 +102,19 @@ def main() -> None:
     """Run the benchmark and print the table and the JSON line."""
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--prune-targets", type=int, default=200)
+    parser.add_argument("--prune-repeats", type=int, default=5)
+    parser.add_argument("--test-targets", type=int, default=150)
+    parser.add_argument("--test-draws", type=int, default=4)
+    parser.add_argument("--permutations", type=int, default=2000)
+    parser.add_argument("--prune-only", action="store_true", help="only the pruned-vs-full figures")
     args = parser.parse_args()
     sizes = {"fast": 3000, "physical": 600}
     result: dict[str, float] = {}
     print(
         f"{'mode':>9} {'rule':>5} {'skin':>5} {'moves/s (median)':>17} {'runs':>24} {'touch %':>8}"
     )
-    cases = [("fast", "hand"), ("physical", "hand"), ("physical", "all")]
+    cases = [] if args.prune_only else [("fast", "hand"), ("physical", "hand"), ("physical", "all")]
     for mode, rule in cases:
         for resolution in ("low", "high"):
             body = Body(BodyConfig(resolution=resolution, actuated=("right",), collisions=rule))
@@ -85,15 +126,45 @@ def main() -> None:
                 f"{mode:>9} {rule:>5} {resolution:>5} {statistics.median(runs):17.0f} "
                 f"{' '.join(f'{r:.0f}' for r in runs):>24} {100 * touched[0]:8.1f}"
             )
-    print(
-        f"high-res / low-res cost ratio: fast {result['fast_low'] / result['fast_high']:.2f}, "
-        f"physical {result['physical_low'] / result['physical_high']:.2f}"
-    )
-    for resolution in ("low", "high"):
-        result[f"agreement_{resolution}"] = round(agreement(resolution), 4)
+    if not args.prune_only:
         print(
-            f"physical, collisions='all', no noise vs the reference (8b2bd19), {resolution}-res, "
-            f"1000 targets: same outcome {100 * result[f'agreement_{resolution}']:.1f} %"
+            f"high-res / low-res cost ratio: fast {result['fast_low'] / result['fast_high']:.2f}, "
+            f"physical {result['physical_low'] / result['physical_high']:.2f}"
+        )
+        for resolution in ("low", "high"):
+            result[f"agreement_{resolution}"] = round(agreement(resolution), 4)
+            print(
+                f"physical, collisions='all', no noise vs the reference (8b2bd19), "
+                f"{resolution}-res, 1000 targets: same outcome "
+                f"{100 * result[f'agreement_{resolution}']:.1f} %"
+            )
+    from physical_variants import outcome_test
+
+    for resolution in ("low", "high"):
+        ratios, identical = pruned_against_full(resolution, args.prune_targets, args.prune_repeats)
+        result[f"pruned_speedup_{resolution}"] = round(statistics.median(ratios), 3)
+        result[f"pruned_identical_{resolution}"] = round(identical, 4)
+        print(
+            f"pruned vs full model, physical, {resolution}-res, {args.prune_targets} targets x "
+            f"{args.prune_repeats} interleaved pairs: speed-up {statistics.median(ratios):.3f} "
+            f"(pairs {' '.join(f'{r:.2f}' for r in ratios)}), identical outcomes "
+            f"{100 * identical:.1f} %"
+        )
+        test = outcome_test(
+            resolution,
+            "prune",
+            n=args.test_targets,
+            k=args.test_draws,
+            n_perm=args.permutations,
+        )
+        for key, name in (("p", "pruned_p"), ("mean_tv", "pruned_tv")):
+            result[f"{name}_{resolution}"] = round(test[key], 4)
+        result[f"floor_tv_{resolution}"] = round(test["floor_tv"], 4)
+        result[f"floor_p_{resolution}"] = round(test["floor_p"], 4)
+        print(
+            f"outcome test (physical_variants.py), {resolution}-res, {args.test_targets} targets x "
+            f"{args.test_draws} draws: pruned mean TV {test['mean_tv']:.3f} p {test['p']:.3f}; "
+            f"floor (2nd draws) TV {test['floor_tv']:.3f} p {test['floor_p']:.3f}"
         )
     print(json.dumps(result))
 

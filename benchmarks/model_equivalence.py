@@ -1,6 +1,6 @@
 """Does the model built in code (MjSpec) move like the XML model it replaced? Both collision rules.
 
-Usage: python benchmarks/model_equivalence.py [--record [--source COMMIT]]
+Usage: python benchmarks/model_equivalence.py [--record [--source COMMIT]] [--prune]
 
 Runs the physical mode without noise, right arm, on the 1000 fixed targets of
 ``reference_outcomes.py`` at both skin resolutions, and compares with the outcomes the XML-built
@@ -8,7 +8,10 @@ model gave (commit 52e5474, MuJoCo 4.0.1): under ``collisions="hand"`` against
 ``data/hand_rule_reference.json`` (touched taxel, activated taxels, and the sha256 of the final
 postures' float64 bytes, so "bit-identical" is checked, not only "same taxel"), under
 ``collisions="all"`` against ``data/physical_reference.json`` (touched taxel). ``--record`` rewrites
-``data/hand_rule_reference.json`` from the selftouch on PYTHONPATH.
+``data/hand_rule_reference.json`` from the selftouch on PYTHONPATH. ``--prune`` runs the task's
+pruned model (``BodyConfig.prune``, task version task-2) against the same references: pruning
+leaves every possible contact as it was, so the figures (and the final postures' bits) must not
+change.
 
 The LAST line printed is one JSON object: ``{"hand_low", "hand_high", "all_low", "all_high"}``
 (fractions of targets with the reference outcome) and ``"final_q_identical_low"``,
@@ -32,7 +35,9 @@ HAND_REFERENCE = DATA / "hand_rule_reference.json"
 ALL_REFERENCE = DATA / "physical_reference.json"
 
 
-def outcomes(resolution: str, collisions: str) -> tuple[str, list[ReachOutcome]]:
+def outcomes(
+    resolution: str, collisions: str, prune: bool = False
+) -> tuple[str, list[ReachOutcome]]:
     """The targets' digest and the physical outcomes of the noiseless right arm."""
     body = Body(
         BodyConfig(
@@ -40,6 +45,7 @@ def outcomes(resolution: str, collisions: str) -> tuple[str, list[ReachOutcome]]
             actuated=("right",),
             collisions=collisions,  # type: ignore[arg-type]
             motor_noise=0.0,
+            prune=prune,
         )
     )
     qs = reference_targets(body)
@@ -61,13 +67,20 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--record", action="store_true")
     parser.add_argument("--source", default=None, help="commit of the source recorded (--record)")
+    parser.add_argument(
+        "--prune",
+        action="store_true",
+        help="the task's pruned model (task-2) against the same files",
+    )
     args = parser.parse_args()
+    if args.record and args.prune:
+        raise SystemExit("--record writes the full model's reference; drop --prune.")
     result: dict[str, float | bool] = {}
     recorded: dict = {"collisions": "hand", "outcomes": {}}
     hand = {} if args.record else json.loads(HAND_REFERENCE.read_text())["outcomes"]
     every = json.loads(ALL_REFERENCE.read_text())["outcomes"]
     for resolution in ("low", "high"):
-        targets, found = outcomes(resolution, "hand")
+        targets, found = outcomes(resolution, "hand", args.prune)
         now = summary(found)
         recorded["outcomes"][resolution] = {"targets_sha256": targets, **now}
         if not args.record:
@@ -88,7 +101,7 @@ def main() -> None:
             result[f"final_q_identical_{resolution}"] = (
                 now["final_q_sha256"] == ref["final_q_sha256"]
             )
-        targets, found = outcomes(resolution, "all")
+        targets, found = outcomes(resolution, "all", args.prune)
         if every[resolution]["targets_sha256"] != targets:
             raise SystemExit(f"The reference targets changed; see {ALL_REFERENCE}.")
         pairs = zip(

@@ -18,7 +18,10 @@ around the torso home posture, seed ``--seed``), right arm, ``--resolution`` ski
 
 - ``reference``: the default body (``BodyConfig`` defaults), draw set A;
 - ``reference (2nd draws)``: the same body with an independent draw set B: the sampling floor;
-- each variant in ``VARIANTS`` (its own independent draw set), e.g. ``rest_wait=0.15``.
+- each variant in ``VARIANTS`` (its own independent draw set), e.g. ``rest_wait=0.15``, or
+  ``prune``: the task's pruned model (``BodyConfig.prune``, task version task-2). Not run unless
+  named: ``prune+sleep`` (also MuJoCo's island sleep) and ``prune+head`` (also without the head
+  and its skin, which the moving hand can touch: not contact-preserving), for the record.
 
 An outcome is the touched (part, taxel) or "none". Figures per set:
 
@@ -57,6 +60,7 @@ import statistics
 import time
 from dataclasses import dataclass, field
 
+import mujoco
 import numpy as np
 
 from selftouch.simulation import Body, BodyConfig
@@ -73,7 +77,14 @@ VARIANTS: dict[str, tuple[dict[str, float], int]] = {
         {"poll_interval": 0.05, "settle_speed": 0.0025},
         206,
     ),
+    # the task's pruned model (task-2; simulation.model.kept_geoms) against the full one (task-1)
+    "prune": ({"prune": True}, 207),
+    # not adopted, measured for the record: MuJoCo's island sleep on the pruned model; the issue's
+    # prune that also drops the head and its skin (which the moving hand CAN touch)
+    "prune+sleep": ({"prune": True, "sleep": True}, 208),
+    "prune+head": ({"prune": True, "drop_head": True}, 209),
 }
+DEFAULT_VARIANTS = tuple(v for v in VARIANTS if v not in ("prune+sleep", "prune+head"))
 REFERENCE_SEED, FLOOR_SEED = 101, 102
 REFERENCE, FLOOR = "reference", "reference (2nd draws)"
 JSON_KEYS = {FLOOR: "reference_2nd_draws"}
@@ -201,6 +212,90 @@ def run_chunk(
     draw_set.seconds[draw] += elapsed
 
 
+def make_body(config: BodyConfig, *, sleep: bool = False, drop_head: bool = False) -> Body:
+    """A body of ``config``; ``sleep``: MuJoCo's island sleep on; ``drop_head``: no head geoms."""
+    if not drop_head:
+        body = Body(config)
+    else:
+        from unittest import mock
+
+        from selftouch.simulation import body as body_module
+        from selftouch.simulation.model import build_spec
+
+        def without_head(robot, options):  # type: ignore[no-untyped-def]
+            spec = build_spec(robot, options)
+            for geom in list(spec.geoms):
+                if geom.name == "head_body" or geom.name.startswith("skin_head_"):
+                    spec.delete(geom)
+            return spec.compile()
+
+        with mock.patch.object(body_module, "build_model", without_head):
+            body = Body(config)
+    if sleep:
+        body.model.opt.enableflags |= int(mujoco.mjtEnableBit.mjENBL_SLEEP)
+    return body
+
+
+def variant_body(resolution: str, overrides: dict) -> Body:
+    """The right-arm body of ``resolution`` with a variant's overrides (``VARIANTS``)."""
+    overrides = dict(overrides)
+    sleep, drop_head = overrides.pop("sleep", False), overrides.pop("drop_head", False)
+    config = BodyConfig(resolution=resolution, actuated=("right",), **overrides)  # type: ignore[arg-type]
+    return make_body(config, sleep=sleep, drop_head=drop_head)
+
+
+def run_interleaved(sets: dict[str, DrawSet], qs: np.ndarray, k: int) -> None:
+    """Run every set's K draws on all targets, interleaved by slices of ``CHUNK`` targets."""
+    n = len(qs)
+    offsets = outcome_codes(next(iter(sets.values())).body)
+    names = list(sets)
+    chunks = [range(c, min(c + CHUNK, n)) for c in range(0, n, CHUNK)]
+    for draw in range(k):
+        for c, rows in enumerate(chunks):
+            for j in range(len(names)):
+                name = names[(j + draw + c) % len(names)]
+                run_chunk(sets[name], qs, rows, draw, offsets)
+
+
+def outcome_test(
+    resolution: str, variant: str, *, n: int, k: int, n_perm: int, seed: int = 1
+) -> dict[str, float]:
+    """The variant against the default body and the sampling floor, as in ``main`` (fewer sets).
+
+    Returns ``mean_tv``, ``floor_tv``, ``p`` (the variant), ``floor_p`` and the CPU ``speedup``.
+    """
+    overrides, variant_seed = VARIANTS[variant]
+    reference = Body(BodyConfig(resolution=resolution, actuated=("right",)))  # type: ignore[arg-type]
+    qs = targets(reference, n, seed)
+    sets = {
+        REFERENCE: DrawSet(body=reference, seed=REFERENCE_SEED, codes=np.zeros((n, k), int)),
+        FLOOR: DrawSet(body=reference, seed=FLOOR_SEED, codes=np.zeros((n, k), int)),
+        variant: DrawSet(
+            body=variant_body(resolution, overrides),
+            seed=variant_seed,
+            codes=np.zeros((n, k), int),
+        ),
+    }
+    run_interleaved(sets, qs, k)
+    ref = sets[REFERENCE]
+    floor = permutation_test(
+        ref.codes, sets[FLOOR].codes, n_perm=n_perm, rng=np.random.default_rng(0)
+    )
+    test = permutation_test(
+        ref.codes, sets[variant].codes, n_perm=n_perm, rng=np.random.default_rng(variant_seed)
+    )
+    speedup = statistics.median(
+        tr / t for tr, t in zip(ref.seconds, sets[variant].seconds, strict=True)
+    )
+    return {
+        "mean_tv": test.mean_tv,
+        "floor_tv": floor.mean_tv,
+        "p": test.p,
+        "floor_p": floor.p,
+        "speedup": speedup,
+    }
+
+
 def targets(body: Body, n: int, seed: int) -> np.ndarray:
     """The targets of ``bench_reach.py``: uniform within +- 0.5 rad of the torso home posture."""
     from bench_reach import targets as bench_targets
@@ -218,31 +313,23 @@ def main() -> None:
     parser.add_argument("--resolution", choices=("low", "high"), default="low")
     parser.add_argument("--permutations", type=int, default=5000)
     parser.add_argument("--seed", type=int, default=1, help="seed of the targets")
-    parser.add_argument("--variants", nargs="*", choices=tuple(VARIANTS), default=list(VARIANTS))
+    parser.add_argument(
+        "--variants", nargs="*", choices=tuple(VARIANTS), default=list(DEFAULT_VARIANTS)
+    )
     args = parser.parse_args()
     n, k = args.targets, args.draws
-
-    def config(**overrides: float) -> BodyConfig:
-        return BodyConfig(resolution=args.resolution, actuated=("right",), **overrides)
-
-    reference = Body(config())
+    reference = Body(BodyConfig(resolution=args.resolution, actuated=("right",)))
     qs = targets(reference, n, args.seed)
-    offsets = outcome_codes(reference)
     sets = {
         REFERENCE: DrawSet(body=reference, seed=REFERENCE_SEED, codes=np.zeros((n, k), int)),
         FLOOR: DrawSet(body=reference, seed=FLOOR_SEED, codes=np.zeros((n, k), int)),
     }
     for name in args.variants:
         overrides, seed = VARIANTS[name]
-        sets[name] = DrawSet(body=Body(config(**overrides)), seed=seed, codes=np.zeros((n, k), int))
-    names = list(sets)
+        body = variant_body(args.resolution, overrides)
+        sets[name] = DrawSet(body=body, seed=seed, codes=np.zeros((n, k), int))
     wall = time.perf_counter()
-    chunks = [range(c, min(c + CHUNK, n)) for c in range(0, n, CHUNK)]
-    for draw in range(k):
-        for c, rows in enumerate(chunks):
-            for j in range(len(names)):
-                name = names[(j + draw + c) % len(names)]
-                run_chunk(sets[name], qs, rows, draw, offsets)
+    run_interleaved(sets, qs, k)
     print(
         f"{args.resolution}-res, {n} targets x {k} draws, motor noise "
         f"{reference.config.motor_noise} rad, {len(sets) * n * k} movements in "
