@@ -29,8 +29,9 @@ visit them (collision is most of a physical step). A pair of geoms can never tou
 3. one is a *resting* arm's forearm, hand, pen, pen tip, wrist casing or wrist skin
    (:data:`OUT_OF_REACH_ROLES`: an arm with no actuated joint hangs at q = 0 beside the torso) and
    the other moves: over the moving arm's (and head's) whole joint box the nearest approach is
-   1.6 cm (right arm moving) and 2.8 cm (left arm), found by sampling 20 000 postures and
-   minimising locally from the 8 nearest; ``tests/simulation/test_pruning.py`` rechecks it.
+   1.6 cm (right arm moving, with or without the head) and 2.8 cm (left arm), found by sampling
+   20 000 postures and minimising locally from the 8 nearest; ``tests/simulation/test_pruning.py``
+   rechecks it (nothing left out comes within 1 cm).
 
 A geom is left out when every pair it forms is impossible; every pair that can occur keeps both its
 geoms, with the same numbers and the same order within their bodies, so contact is unaffected.
@@ -168,10 +169,9 @@ def collision_bits(
 
 @dataclass(frozen=True)
 class _CollisionGeom:
-    """A collision geom as the model builds it: its body, link group, bits and whether it moves."""
+    """A collision geom as the model builds it: its link group, role, bits and whether it moves."""
 
     name: str
-    body: str
     group: str
     role: str
     bits: tuple[int, int]
@@ -188,36 +188,19 @@ def _collision_geoms(robot: RobotDescription, options: ModelOptions) -> list[_Co
         joint = parent.get(link)
         return joint is not None and (joint.name in options.actuated or moving(joint.parent))
 
-    def bits(group: str, link: str) -> tuple[int, int]:
-        return collision_bits(group, hand=link in hands, arms=arms, rule=options.collisions)
+    def geom(name: str, link: str, group: str, role: str) -> _CollisionGeom:
+        bits = collision_bits(group, hand=link in hands, arms=arms, rule=options.collisions)
+        return _CollisionGeom(name, group, role, bits, moving(link))
 
-    found = [
-        _CollisionGeom(g.name, link.name, link.group, g.role, bits(link.group, link.name), False)
-        for link in robot.links
-        for g in link.geoms
-    ]
+    found = [geom(g.name, k.name, k.group, g.role) for k in robot.links for g in k.geoms]
     for part in options.skin_parts:
         spec = robot.skin_part(part.name)
-        b = bits(spec.group, part.link)
+        found += [geom(g.name, part.link, spec.group, g.role) for g in spec.backing]
         found += [
-            _CollisionGeom(g.name, part.link, spec.group, g.role, b, False) for g in spec.backing
-        ]
-        found += [
-            _CollisionGeom(
-                module_mesh_name(part.name, m),
-                casing_body_name(part.name),
-                spec.group,
-                "skin",
-                b,
-                False,
-            )
+            geom(module_mesh_name(part.name, m), part.link, spec.group, "skin")
             for m in range(part.n_modules)
         ]
-    link_of = {casing_body_name(p.name): p.link for p in options.skin_parts}
-    return [
-        _CollisionGeom(g.name, g.body, g.group, g.role, g.bits, moving(link_of.get(g.body, g.body)))
-        for g in found
-    ]
+    return found
 
 
 def kept_geoms(robot: RobotDescription, options: ModelOptions) -> frozenset[str]:
@@ -234,6 +217,8 @@ def kept_geoms(robot: RobotDescription, options: ModelOptions) -> frozenset[str]
     - the same with ``"all"``: also the right upper arm and forearm (they collide with the torso,
       the head and the left upper arm).
     - a wrist target (both arms move): everything.
+
+    The motion mode does not enter: both modes move the same joints within the same limits.
     """
     geoms = _collision_geoms(robot, options)
     resting = {g for g in robot.arm_groups if not any(x.moving for x in geoms if x.group == g)}
