@@ -9,7 +9,7 @@ import pytest
 from selftouch.robot.nao import NAO
 from selftouch.simulation import make_nao_task
 from selftouch.simulation.model import ModelOptions, build_model, kept_geoms
-from selftouch.simulation.render import visual_model
+from selftouch.simulation.render import SkinView, visual_model
 from selftouch.skin.layout import build_skin_part
 
 TASKS = [
@@ -132,6 +132,9 @@ def test_rendering_draws_the_full_body_of_a_pruned_task():
     drawn = geom_names(visual_model(pruned.body))
     assert drawn == geom_names(visual_model(full.body))
     assert {"head_body", "L_forearm", "L_pen", "R_upper_arm", "skin_l_wrist_00"} <= drawn
+    views = [SkinView(task.body, part="torso") for task in (pruned, full)]  # no GL until render
+    assert np.array_equal(views[0].model.geom_rgba, views[1].model.geom_rgba)  # see-through arms
+    assert np.array_equal(views[0]._arm_geoms(), views[1]._arm_geoms())
 
 
 def test_make_nao_task_checks_prune():
