@@ -119,6 +119,24 @@ def test_physical_timeout_gives_no_observation():
     assert not outcome.settled and not outcome.touched
 
 
+def test_a_diverging_simulation_gives_no_observation(monkeypatch):
+    # MuJoCo resets a diverging simulation to the default posture and goes on; the movement did not
+    # happen as commanded, so it must observe nothing even if the arm then settles on the skin
+    task = make_nao_task(mode="physical", motor_noise=0.0)
+    home = task.action_space.home
+    assert task.body.reach(home).taxel is not None  # the home posture touches the torso
+    advance = task.body._advance
+
+    def diverging(data, n, trajectory):
+        advance(data, n, trajectory)
+        data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number += 1
+
+    monkeypatch.setattr(task.body, "_advance", diverging)
+    outcome = task.body.reach(home)
+    assert outcome.settled is False
+    assert outcome.taxel is None and outcome.touches == {}
+
+
 def test_taxel_activation_rule():
     body = Body(BodyConfig(resolution="high"))
     rule = body.contacts

@@ -449,6 +449,10 @@ class Body:
             self._advance(data, n, trajectory)
             steps += n
         mujoco.mj_forward(m, data)
+        # MuJoCo resets a diverging simulation (NaN/huge accelerations) to the model's default
+        # posture and goes on: such a movement did not happen as commanded, so it observes nothing
+        if data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0:
+            settled = False
         return steps, settled
 
     def _advance(self, data: mujoco.MjData, n: int, trajectory: list[np.ndarray] | None) -> None:
