@@ -53,6 +53,8 @@ Hand = Literal["right", "left"]
 #: (with its skin) together.
 HAND_ROLES: frozenset[str] = frozenset({"tip", "pen", "hand", "casing", "skin"})
 #: Version of the task's behaviour (body, projections, touch rule); saved with every result.
+#: The pruned task model (``simulation.model.kept_geoms``) moves bit for bit like the full one, so
+#: it is the same task version.
 TASK_VERSION = f"{BODY_VERSION}/task-1"
 _PADDING = Interval(float, 0.0, None)
 
@@ -199,9 +201,12 @@ class SelfTouchTask:
         self._limb = f"{hand[0]}_arm"
 
     @classmethod
-    def from_spec(cls, spec: TaskSpec, *, rng: np.random.Generator | None = None) -> SelfTouchTask:
-        """The task of ``spec`` (one Nao hand and part) on a freshly built body."""
-        body = Body(BodyConfig.for_task(spec))
+    def from_spec(
+        cls, spec: TaskSpec, *, rng: np.random.Generator | None = None, prune: bool = True
+    ) -> SelfTouchTask:
+        """The task of ``spec`` (one Nao hand and part) on a freshly built body (``prune``: the
+        model holds only what the task can touch, ``simulation.model.kept_geoms``)."""
+        body = Body(BodyConfig.for_task(spec, prune=prune))
         return cls(
             body,
             hand=spec.hand,
@@ -263,11 +268,20 @@ class SelfTouchTask:
         return [self.execute(q) for q in qs]
 
 
-def make_nao_task(*, rng: np.random.Generator | None = None, **fields: Any) -> SelfTouchTask:
+def make_nao_task(
+    *, rng: np.random.Generator | None = None, prune: bool = True, **fields: Any
+) -> SelfTouchTask:
     """``make_task(TaskSpec(**fields), rng)`` for one Nao hand and part (a fresh Nao body).
 
     ``fields`` are :class:`~selftouch.simulation.spec.TaskSpec`'s (``hand``, ``part``,
     ``resolution``, ``mode``, ``motor_noise``, ...); a bad value names ``make_nao_task``.
+    ``prune``: build the model without the geoms the task can never bring into contact
+    (``simulation.model.kept_geoms``; movements are bit-identical; ``False``: the full model).
     """
     check_rng(rng, "make_nao_task")
-    return SelfTouchTask.from_spec(single_part_spec("make_nao_task", **fields), rng=rng)
+    if prune not in (False, True):
+        raise ParameterError(
+            f"The 'prune' parameter of make_nao_task must be True or False. Got {prune!r} instead."
+        )
+    spec = single_part_spec("make_nao_task", **fields)
+    return SelfTouchTask.from_spec(spec, rng=rng, prune=bool(prune))
