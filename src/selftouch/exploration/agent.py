@@ -32,7 +32,8 @@ from selftouch.interface import Environment, Touch
 
 from .bootstrap import Bootstrap
 from .database import Database
-from .interest import InterestModel, make_interest_model
+from .interest import InterestModel
+from .interest_models import make_interest_model
 from .optimization import DirectOptimization
 from .sensorimotor import NearestNeighborInverse
 from .strategies import StrategyConfig
@@ -183,7 +184,7 @@ class Agent:
         if not isinstance(env, Environment):
             raise TypeError(
                 f"Agent needs a selftouch.interface.Environment (action_space, observation_space, "
-                f"execute, execute_batch); got {type(env).__name__}."
+                f"version, execute, execute_batch); got {type(env).__name__}."
             )
         self.env = env
         self.strategy = strategy

@@ -22,7 +22,7 @@ import importlib
 from typing import Any
 
 #: Public name -> the submodule that defines it. Names are imported on first use, so the command
-#: line can build its parser (``plots.cli``, ``plots.replay``) without importing matplotlib.
+#: line can build its parser (``selftouch.cli``) without importing matplotlib.
 _EXPORTS = {
     **dict.fromkeys(("bootstrap_ci", "holm", "mean_ci", "welch_test"), "analysis"),
     **dict.fromkeys(
@@ -41,7 +41,7 @@ _EXPORTS = {
         ),
         "figures",
     ),
-    "all_findings": "findings",
+    "all_findings": "verdicts",
     **dict.fromkeys(("Experiment", "Results", "ResultsError", "load_results"), "load"),
     "write_report": "report",
     **dict.fromkeys(

@@ -24,7 +24,8 @@ from selftouch.simulation.contacts import ReachOutcome
 from selftouch.simulation.icub_model import build_icub_spec
 from selftouch.simulation.icub_task import IcubSimBody
 from selftouch.simulation.model import taxel_geom_name
-from selftouch.simulation.render import TAXEL_COLOURS, Overlay
+from selftouch.simulation.overlay import Overlay
+from selftouch.simulation.render import TAXEL_COLOURS
 
 __all__ = ["ICUB_VIEWS", "icub_visual_model", "render_icub_outcome"]
 
@@ -61,22 +62,14 @@ def icub_visual_model(body: IcubSimBody) -> mujoco.MjModel:
     return spec.compile()
 
 
-def render_icub_outcome(
+def _paint(
+    model: mujoco.MjModel,
     body: IcubSimBody,
     outcome: ReachOutcome,
-    path: str | Path,
-    *,
-    part: str = "torso",
-    width: int = 1200,
-    height: int = 900,
-    arm_alpha: float = 0.3,
-    hand_alpha: float = 0.55,
-) -> Path:
-    """A ``width x height`` PNG of the outcome's final posture: taxels by role, caption, legend."""
-    from PIL import Image
-
-    os.environ.setdefault("MUJOCO_GL", "egl")
-    model = icub_visual_model(body)
+    arm_alpha: float,
+    hand_alpha: float,
+) -> None:
+    """The right arm see-through; taxels idle, activated (enlarged) and touched (more so)."""
     taxels = {
         name: np.array([model.geom(taxel_geom_name(name, i)).id for i in range(s.n_taxels)])
         for name, s in body.skin.items()
@@ -101,6 +94,48 @@ def render_icub_outcome(
         model.geom_rgba[gid] = TAXEL_COLOURS["touched"]
         model.geom_size[gid, 0] *= 2.2
         model.geom_size[gid, 1] *= 2.0  # drawn over the hand's see-through hull
+
+
+def _camera(body: IcubSimBody, outcome: ReachOutcome, part: str) -> mujoco.MjvCamera:
+    """The part's preset camera; off the torso, turned onto the touched taxel."""
+    camera = mujoco.MjvCamera()
+    view = ICUB_VIEWS.get(part, ICUB_VIEWS["torso"])
+    camera.lookat[:] = view["lookat"]
+    camera.distance = float(view["distance"])  # type: ignore[arg-type]
+    camera.azimuth = float(view["azimuth"])  # type: ignore[arg-type]
+    camera.elevation = float(view["elevation"])  # type: ignore[arg-type]
+    if outcome.part is not None and outcome.taxel is not None and outcome.part != "torso":
+        # look at the touched taxel, half along its normal, half from the preset's direction
+        where = body.taxel_world_positions(outcome.part, outcome.final_q)[outcome.taxel]
+        normal = body.taxel_world_normals(outcome.part, outcome.final_q)[outcome.taxel]
+        az, el = np.radians(camera.azimuth), np.radians(camera.elevation)
+        preset = np.array([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)])
+        forward = 0.5 * preset - 0.5 * normal
+        forward /= np.linalg.norm(forward)
+        camera.lookat[:] = where
+        camera.distance = 0.4
+        camera.azimuth = float(np.degrees(np.arctan2(forward[1], forward[0])))
+        camera.elevation = float(np.degrees(np.arcsin(np.clip(forward[2], -1.0, 1.0))))
+    return camera
+
+
+def render_icub_outcome(
+    body: IcubSimBody,
+    outcome: ReachOutcome,
+    path: str | Path,
+    *,
+    part: str = "torso",
+    width: int = 1200,
+    height: int = 900,
+    arm_alpha: float = 0.3,
+    hand_alpha: float = 0.55,
+) -> Path:
+    """A ``width x height`` PNG of the outcome's final posture: taxels by role, caption, legend."""
+    from PIL import Image
+
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    model = icub_visual_model(body)
+    _paint(model, body, outcome, arm_alpha, hand_alpha)
     model.site_rgba[:, 3] = 0.0  # the fingertip marks do not touch: not drawn
     data = mujoco.MjData(model)
     qadr = [model.jnt_qposadr[model.joint(n).id] for n in body.joint_names]
@@ -121,24 +156,7 @@ def render_icub_outcome(
     view_width, view_height = overlay.picture_size
     model.vis.global_.offwidth = max(model.vis.global_.offwidth, view_width)
     model.vis.global_.offheight = max(model.vis.global_.offheight, view_height)
-    camera = mujoco.MjvCamera()
-    view = ICUB_VIEWS.get(part, ICUB_VIEWS["torso"])
-    camera.lookat[:] = view["lookat"]
-    camera.distance = float(view["distance"])  # type: ignore[arg-type]
-    camera.azimuth = float(view["azimuth"])  # type: ignore[arg-type]
-    camera.elevation = float(view["elevation"])  # type: ignore[arg-type]
-    if outcome.part is not None and outcome.taxel is not None and outcome.part != "torso":
-        # look at the touched taxel, half along its normal, half from the preset's direction
-        where = body.taxel_world_positions(outcome.part, outcome.final_q)[outcome.taxel]
-        normal = body.taxel_world_normals(outcome.part, outcome.final_q)[outcome.taxel]
-        az, el = np.radians(camera.azimuth), np.radians(camera.elevation)
-        preset = np.array([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)])
-        forward = 0.5 * preset - 0.5 * normal
-        forward /= np.linalg.norm(forward)
-        camera.lookat[:] = where
-        camera.distance = 0.4
-        camera.azimuth = float(np.degrees(np.arctan2(forward[1], forward[0])))
-        camera.elevation = float(np.degrees(np.arcsin(np.clip(forward[2], -1.0, 1.0))))
+    camera = _camera(body, outcome, part)
     with mujoco.Renderer(model, height=view_height, width=view_width) as renderer:
         renderer.update_scene(data, camera)
         picture = renderer.render()

@@ -61,7 +61,7 @@ def strict_float(text: str) -> float:
 
 def add_execution_options(parser: argparse.ArgumentParser) -> None:
     """Options of how and where trials run and where results go."""
-    from selftouch.cli_spec import load_table
+    from selftouch.cli.spec import load_table
 
     table = load_table()
     scheduler_timeout, worker_timeout = table["scheduler_timeout"], table["worker_timeout"]
@@ -133,27 +133,11 @@ def _out_dir(text: str) -> Path:
     return Path(text)
 
 
-def execute(args: argparse.Namespace, parser: argparse.ArgumentParser, study: Any) -> int:
-    """Check where and how to run, run the study, draw the figures, print the results directory."""
-    from selftouch.experiments.parallel import (
-        DaskMissingError,
-        SchedulerError,
-        check_timeout,
-        check_workers,
-        connect,
-    )
-    from selftouch.experiments.results import ResultsError
-    from selftouch.experiments.runner import run_study
-    from selftouch.experiments.storage import default_results_dir
-    from selftouch.rl import RLMissingError
-    from selftouch.robot.icub import IcubModelsMissing, icub_models_version
+def _check_options(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
+    """Exit with an argparse error naming the option for bad workers, timeouts or scheduler."""
+    from selftouch.experiments.parallel import check_timeout, check_workers
     from selftouch.validation import ParameterError
 
-    try:  # the iCub's extra, before anything is written (one line, exit 2)
-        if any(e.body == "icub" for e in study.experiments):
-            icub_models_version()
-    except IcubModelsMissing as error:
-        parser.exit(2, f"{parser.prog}: error: {error}\n")
     for option, check in (
         ("--workers", lambda: check_workers(args.workers)),
         ("--scheduler-timeout", lambda: check_timeout("scheduler_timeout", args.scheduler_timeout)),
@@ -170,6 +154,24 @@ def execute(args: argparse.Namespace, parser: argparse.ArgumentParser, study: An
             f"argument --scheduler: must be a Dask scheduler address like tcp://host:8786. "
             f"Got {args.scheduler!r} instead."
         )
+
+
+def execute(args: argparse.Namespace, parser: argparse.ArgumentParser, study: Any) -> int:
+    """Check where and how to run, run the study, draw the figures, print the results directory."""
+    from selftouch.experiments.parallel import DaskMissingError, SchedulerError, connect
+    from selftouch.experiments.results import ResultsError
+    from selftouch.experiments.runner import run_study
+    from selftouch.experiments.storage import default_results_dir
+    from selftouch.rl import RLMissingError
+    from selftouch.robot.icub import IcubModelsMissing, icub_models_version
+    from selftouch.validation import ParameterError
+
+    try:  # the iCub's extra, before anything is written (one line, exit 2)
+        if any(e.body == "icub" for e in study.experiments):
+            icub_models_version()
+    except IcubModelsMissing as error:
+        parser.exit(2, f"{parser.prog}: error: {error}\n")
+    _check_options(args, parser)
     out = Path(args.out) if args.out is not None else default_results_dir(study)
     problem = _out_problem(out) or _foreign_problem(out, study)
     if problem is not None:
