@@ -143,6 +143,11 @@ def _replayable_config(directory: Path) -> dict[str, Any]:
             f"{directory.name} is a whole-body experiment; replay handles one-part experiments "
             f"only (for now)."
         )
+    if config.get("body") == "icub":
+        raise ReplayRefused(
+            f"{directory.name} ran on the iCub; replay draws the Nao only (its picture model is "
+            f"the Nao's): 'selftouch show --robot icub' draws one iCub movement."
+        )
     if config.get("body", "nao") != "nao":
         raise ReplayRefused(
             f"{directory.name} ran on the {config.get('body')!r} body, which has no 3-D model to "
