@@ -195,6 +195,8 @@ def to_dict(config: Any) -> dict[str, Any]:
             return out
         if isinstance(value, tuple | list):
             return [convert(v) for v in value]
+        if isinstance(value, Mapping) and not isinstance(value, dict):  # a read-only table
+            return dict(value)
         return value
 
     result = convert(config)

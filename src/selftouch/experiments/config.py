@@ -18,6 +18,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, Literal
 
+from selftouch.experiments import strategies
+from selftouch.experiments.strategies import STRATEGY_OVERRIDES
 from selftouch.robot.nao import DEFAULT_MOTOR_NOISE
 from selftouch.robot.nao import PROJECTIONS as NAO_PROJECTIONS
 from selftouch.validation import (
@@ -61,22 +63,6 @@ MAX_ITERATIONS = 10_000_000
 MAX_CHECKPOINTS = 10_000
 #: About how many bytes a trial keeps per iteration (goals, per-step counts, database rows).
 BYTES_PER_ITERATION = 120
-#: Fields that change the strategy's parameters (None: the preset's value).
-STRATEGY_OVERRIDES = (
-    "inverse_sigma",
-    "inverse_sigma_unit",
-    "eps",
-    "cells",
-    "do_trials",
-    "do_budget",
-    "do_x0_noise",
-    "do_memory",
-    "bootstrap_until",
-    "bootstrap_touches",
-    "bootstrap_moves",
-    "bootstrap_radius",
-)
-
 #: The strategies compared in the paper (Gama et al. 2020), by their registered names.
 PAPER_STRATEGIES = ("rmb", "rgb", "dgb-15x15", "dgb-32x32", "rgb-do", "dgb-do")
 
@@ -154,29 +140,9 @@ class _Cells(Constraint):
         return "None or a tuple of 1 to 8 ints, each in the range [1, 4096]"
 
 
-def _strategy_names() -> tuple[str, ...]:
-    """The registered strategy names of the exploration library."""
-    from selftouch.exploration import strategy_names
-
-    return tuple(strategy_names())
-
-
-def _modular_names() -> tuple[str, ...]:
-    """The registered modular (whole-body) strategy names."""
-    from selftouch.exploration.modular_configs import modular_strategy_names
-
-    return tuple(modular_strategy_names())
-
-
-def _rl_names() -> tuple[str, ...]:
-    """The deep-RL presets (``selftouch.rl``), usable as strategies of single-part experiments."""
-    from selftouch.rl.methods import method_names
-
-    return tuple(method_names())
-
-
 def _all_strategy_names() -> tuple[str, ...]:
-    return _strategy_names() + _modular_names() + _rl_names()
+    """Every registered strategy name (``experiments.strategies``)."""
+    return strategies.names()
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -413,10 +379,10 @@ class ExperimentConfig:
             value = getattr(self, f.name)
             if isinstance(constraint, Interval) and constraint.kind is float and value is not None:
                 object.__setattr__(self, f.name, float(value))
-        modular = self.strategy in _modular_names()
+        modular = strategies.get(self.strategy).kind == "modular"
         if (self.part == WHOLE_BODY) != modular:
-            single = _strategy_names() + _rl_names()
-            allowed = list(_modular_names() if self.part == WHOLE_BODY else single)
+            single = strategies.names("single-part") + strategies.names("rl")
+            allowed = list(strategies.names("modular") if self.part == WHOLE_BODY else single)
             raise ParameterError(
                 f"The 'strategy' parameter of ExperimentConfig must be one of {allowed} for part "
                 f"{self.part!r}. Got {self.strategy!r} instead."
@@ -491,7 +457,7 @@ class ExperimentConfig:
     @property
     def rl(self) -> bool:
         """Whether the strategy is a deep-RL preset (``selftouch.rl``: trained, not explored)."""
-        return self.strategy in _rl_names()
+        return strategies.get(self.strategy).kind == "rl"
 
     @property
     def overrides(self) -> dict[str, Any]:

@@ -11,14 +11,14 @@
 
 from __future__ import annotations
 
-import dataclasses
 import hashlib
 import json
 from typing import TYPE_CHECKING, Any
 
-from selftouch.experiments.config import WHOLE_BODY, ExperimentConfig, _modular_names
+from selftouch.experiments import strategies
+from selftouch.experiments.config import WHOLE_BODY, ExperimentConfig
 from selftouch.robot.nao import DEFAULT_MOTOR_NOISE
-from selftouch.validation import ParameterError, to_dict
+from selftouch.validation import to_dict
 
 if TYPE_CHECKING:
     from selftouch.experiments.study import StudyConfig
@@ -70,86 +70,12 @@ def variant_tags(config: ExperimentConfig) -> list[str]:
 
 
 def resolve_strategy(config: ExperimentConfig) -> Any:
-    """The experiment's :class:`~selftouch.exploration.StrategyConfig`: the preset + overrides.
+    """The experiment's strategy config: the registered preset with the config's overrides applied.
 
     Raises:
         ParameterError: an override that the strategy has no use for (e.g. ``eps`` with RGB).
     """
-    from selftouch.exploration import (
-        DiscretizedProgressConfig,
-        get_strategy,
-    )
-
-    if config.strategy in _modular_names():
-        from selftouch.exploration.modular_configs import get_modular_strategy
-
-        return get_modular_strategy(config.strategy)
-    if config.rl:
-        from selftouch.rl.methods import get_method
-
-        return get_method(config.strategy)
-    base = get_strategy(config.strategy)
-
-    def refuse(field: str, needs: str) -> ParameterError:
-        return ParameterError(
-            f"The {field!r} parameter of ExperimentConfig applies only to strategies with "
-            f"{needs}; strategy {config.strategy!r} has none. Got {getattr(config, field)!r}."
-        )
-
-    changes: dict[str, Any] = {}
-    if config.inverse_sigma is not None or config.inverse_sigma_unit is not None:
-        if not base.goal_babbling:
-            field = "inverse_sigma" if config.inverse_sigma is not None else "inverse_sigma_unit"
-            raise refuse(field, "an inverse model (goal babbling)")
-        inverse = base.inverse
-        sigma = inverse.sigma if config.inverse_sigma is None else config.inverse_sigma
-        unit = (
-            inverse.sigma_unit if config.inverse_sigma_unit is None else config.inverse_sigma_unit
-        )
-        changes["inverse"] = dataclasses.replace(inverse, sigma=sigma, sigma_unit=unit)
-    interest: Any = base.interest
-    if config.eps is not None:
-        if not hasattr(interest, "eps"):
-            raise refuse("eps", "a random-cell probability (DGB, SAGG-RIAC)")
-        interest = dataclasses.replace(interest, eps=config.eps)
-    if config.cells is not None:
-        if not isinstance(interest, DiscretizedProgressConfig):
-            raise refuse("cells", "a discretized-progress grid (DGB)")
-        interest = dataclasses.replace(interest, cells=tuple(config.cells))
-    if interest is not base.interest:
-        changes["interest"] = interest
-    for attribute, prefix, needs, values in (
-        (
-            "direct_optimization",
-            "do_",
-            "direct optimization (DO)",
-            {
-                "trials": config.do_trials,
-                "budget": config.do_budget,
-                "x0_noise": config.do_x0_noise,
-                "memory": config.do_memory,
-            },
-        ),
-        (
-            "bootstrap",
-            "bootstrap_",
-            "a bootstrap (goal babbling)",
-            {
-                "until": config.bootstrap_until,
-                "touches": config.bootstrap_touches,
-                "moves": config.bootstrap_moves,
-                "radius": config.bootstrap_radius,
-            },
-        ),
-    ):
-        given = {k: v for k, v in values.items() if v is not None}
-        if not given:
-            continue
-        part = getattr(base, attribute)
-        if part is None:
-            raise refuse(prefix + next(iter(given)), needs)
-        changes[attribute] = dataclasses.replace(part, **given)
-    return dataclasses.replace(base, **changes) if changes else base
+    return strategies.resolve(config.strategy, config.overrides)
 
 
 def task_version(body: str, part: str = "torso") -> str:

@@ -18,35 +18,99 @@ from the middle of the joint box, touches almost never, so HER has no touch to r
 
 from __future__ import annotations
 
+import difflib
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+from types import MappingProxyType
 from typing import Any, Literal
 
-__all__ = ["RLMethod", "METHODS", "get_method", "method_names"]
+from selftouch.validation import (
+    Anything,
+    Interval,
+    Options,
+    ParameterError,
+    Sequence_,
+    param,
+    validate_fields,
+)
+
+__all__ = ["RLMethod", "METHODS", "ENV_OPTIONS", "get_method", "method_names"]
+
+#: The :class:`~selftouch.gym.SelfTouchEnv` options a preset may fix (the task comes from the
+#: experiment).
+ENV_OPTIONS = ("action", "reward_type", "observe_tip", "observe_taxels", "max_steps", "max_delta")
+
+
+def _frozen(value: Mapping[str, Any] | None) -> Mapping[str, Any] | None:
+    """A read-only copy of a table of plain values (None stays None)."""
+    return None if value is None else MappingProxyType(dict(value))
 
 
 @dataclass(frozen=True, kw_only=True)
 class RLMethod:
     """A deep-RL baseline: an algorithm, its hyperparameters, and the environment setting.
 
+    Validated when built; its tables are read-only copies.
+
     Args:
         name: preset name.
         algorithm: ``"sac"`` or ``"ppo"`` (Stable-Baselines3).
         her: SAC only: keyword arguments of hindsight experience replay (``HerReplayBuffer``), or
             ``None`` for none.
-        env: :class:`~selftouch.gym.SelfTouchEnv` options (``action``, ``reward_type`` ...).
+        env: :class:`~selftouch.gym.SelfTouchEnv` options (``action``, ``reward_type`` ...; the
+            names in :data:`ENV_OPTIONS`).
         hyperparameters: keyword arguments of the Stable-Baselines3 algorithm.
         net_arch: hidden layer sizes of the policy and value networks.
         normalize: normalise ``observation`` and ``desired_goal`` by running means and variances
             (Stable-Baselines3's ``VecNormalize``; goals differ by centimetres, in m, without it).
     """
 
-    name: str
-    algorithm: Literal["sac", "ppo"]
-    her: dict[str, Any] | None = None
-    env: dict[str, Any] = field(default_factory=dict)
-    hyperparameters: dict[str, Any] = field(default_factory=dict)
-    net_arch: tuple[int, ...] = (64, 64)
-    normalize: bool = True
+    name: str = param(constraint=Anything(str), doc="Preset name.")
+    algorithm: Literal["sac", "ppo"] = param(
+        constraint=Options(("sac", "ppo")), doc="Stable-Baselines3 algorithm."
+    )
+    her: Mapping[str, Any] | None = param(
+        None, constraint=Anything(Mapping, allow_none=True), doc="HER keyword arguments (SAC)."
+    )
+    env: Mapping[str, Any] = field(
+        default_factory=dict, metadata={"constraint": Anything(Mapping), "doc": "Env options."}
+    )
+    hyperparameters: Mapping[str, Any] = field(
+        default_factory=dict, metadata={"constraint": Anything(Mapping), "doc": "SB3 arguments."}
+    )
+    net_arch: tuple[int, ...] = param(
+        (64, 64), constraint=Sequence_(Interval(int, 1, 65536), 1, 16), doc="Hidden layer sizes."
+    )
+    normalize: bool = param(True, constraint=Options((True, False)), doc="VecNormalize.")
+
+    def __post_init__(self) -> None:
+        if isinstance(self.net_arch, list):
+            object.__setattr__(self, "net_arch", tuple(self.net_arch))
+        validate_fields(self)
+        if not self.name.strip():
+            raise ParameterError(
+                f"The 'name' parameter of RLMethod must be a non-empty string. Got {self.name!r} "
+                f"instead."
+            )
+        if self.her is not None and self.algorithm != "sac":
+            raise ParameterError(
+                f"The 'her' parameter of RLMethod must be None for algorithm {self.algorithm!r} "
+                f"(hindsight replay is SAC's). Got {dict(self.her)!r} instead."
+            )
+        unknown = [k for k in self.env if k not in ENV_OPTIONS]
+        if unknown:
+            raise ParameterError(
+                f"The 'env' parameter of RLMethod may set only {list(ENV_OPTIONS)}. Got "
+                f"{unknown[0]!r} instead."
+            )
+        for name in ("her", "env", "hyperparameters"):
+            table = getattr(self, name)
+            if table is not None and not all(isinstance(k, str) for k in table):
+                raise ParameterError(
+                    f"The {name!r} parameter of RLMethod must be a table with string keys. Got "
+                    f"{dict(table)!r} instead."
+                )
+            object.__setattr__(self, name, _frozen(table))
 
     def to_dict(self) -> dict[str, Any]:
         """Plain data of this preset (for records)."""
@@ -125,7 +189,8 @@ def _presets() -> dict[str, RLMethod]:
     }
 
 
-METHODS: dict[str, RLMethod] = _presets()
+METHODS: Mapping[str, RLMethod] = MappingProxyType(_presets())
+"""The named RL presets (read-only; the one place to add a new one)."""
 
 
 def method_names() -> tuple[str, ...]:
@@ -136,8 +201,6 @@ def method_names() -> tuple[str, ...]:
 def get_method(name: str) -> RLMethod:
     """The RL preset called ``name``."""
     if name not in METHODS:
-        import difflib
-
         close = difflib.get_close_matches(str(name), list(METHODS), n=1)
         hint = f" Did you mean {close[0]!r}?" if close else ""
         raise ValueError(
