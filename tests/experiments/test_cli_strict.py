@@ -88,7 +88,7 @@ def test_an_empty_experiments_list_is_refused(tmp_path, capsys):
 
 
 def test_a_dead_scheduler_is_one_line_saying_so():
-    from selftouch.experiments import parallel
+    from selftouch.experiments import cluster, parallel
 
     client = types.SimpleNamespace(
         status="closed", submit=lambda *a, **k: _Future(), cancel=lambda fs: None
@@ -97,12 +97,12 @@ def test_a_dead_scheduler_is_one_line_saying_so():
         address="tcp://127.0.0.1:1", client=client, worker_timeout=0.01
     )
     with pytest.raises(parallel.SchedulerError) as raised:
-        list(parallel._iter_dask([(tiny(), 0)], scheduler))
+        list(cluster.iter_dask([(tiny(), 0)], scheduler))
     message = str(raised.value)
     assert "stopped answering" in message and "resume" in message and "\n" not in message
     client.status = "connecting"  # reconnecting for longer than --worker-timeout: the same
     with pytest.raises(parallel.SchedulerError, match="stopped answering"):
-        list(parallel._iter_dask([(tiny(), 0)], scheduler))
+        list(cluster.iter_dask([(tiny(), 0)], scheduler))
 
 
 class _Future:
