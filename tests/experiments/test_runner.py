@@ -274,12 +274,11 @@ def test_nao_body_small_study(tmp_path):
 @pytest.mark.parametrize(("part", "collisions"), [("torso", "hand"), ("head", "all")])
 def test_taxels_csv_marks_exactly_the_tables_never_touched_taxels(tmp_path, part, collisions):
     from selftouch.experiments.config import ExperimentConfig
-    from selftouch.experiments.storage import _task_files
+    from selftouch.experiments.preparation import task_records
     from selftouch.simulation.reachability_table import taxel_classes
 
     config = ExperimentConfig(part=part, collisions=collisions)
-    _task_files(config, tmp_path)
-    taxels = pd.read_csv(tmp_path / "taxels.csv")
+    taxels = task_records(config).taxels
     classes = taxel_classes("right", part, "low", collisions)
     assert classes is not None
     never = [i for i, c in enumerate(classes) if c == "never"]

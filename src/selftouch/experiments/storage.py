@@ -17,17 +17,14 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-import pandas as pd
-
 from selftouch.experiments.config import ExperimentConfig
+from selftouch.experiments.preparation import task_records
 from selftouch.experiments.results import (
     EXPERIMENT_FILE,
     LOCK_FILE,
     MODULE_TAXELS_FILE,
     SPACE_FILE,
     STUDY_FILE,
-    TAXELS_COLUMNS,
     TAXELS_FILE,
     ResultsConflictError,
     ResultsError,
@@ -46,7 +43,7 @@ from selftouch.experiments.results import (
     write_trial_files,
 )
 from selftouch.experiments.study import StudyConfig
-from selftouch.experiments.trial import TrialResult, make_environment, trial_seed
+from selftouch.experiments.trial import TrialResult, trial_seed, versions
 from selftouch.experiments.variants import config_hash, hashed_data
 
 __all__ = [
@@ -216,10 +213,11 @@ def _experiment_files(config: ExperimentConfig, directory: Path, *, force_new: b
             )
         shutil.rmtree(directory)
     directory.mkdir(parents=True, exist_ok=True)
-    if config.whole_body:
-        _whole_body_files(config, directory)
-    else:
-        _task_files(config, directory)
+    tables = task_records(config)
+    if tables.module_taxels is not None:
+        atomic_write(directory / MODULE_TAXELS_FILE, csv_bytes(tables.module_taxels))
+    atomic_write(directory / TAXELS_FILE, csv_bytes(tables.taxels))
+    atomic_write(directory / SPACE_FILE, json_bytes(tables.space))
     atomic_write(record, record_bytes)
 
 
@@ -250,84 +248,6 @@ def _trials_belong(directory: Path, digest: str) -> bool:
 def _files_present(directory: Path) -> bool:
     """Whether an experiment directory has its taxel table and space record."""
     return (directory / TAXELS_FILE).is_file() and (directory / SPACE_FILE).is_file()
-
-
-def _whole_body_files(config: ExperimentConfig, directory: Path) -> None:
-    """A whole-body experiment's ``module_taxels.csv`` and ``space.json`` (no single part)."""
-    from selftouch.experiments.whole_body import module_taxels
-
-    env: Any = make_environment(config, rng=np.random.default_rng(0))
-    taxels = module_taxels(env, env.modules)
-    atomic_write(directory / MODULE_TAXELS_FILE, csv_bytes(taxels))
-    atomic_write(directory / TAXELS_FILE, csv_bytes(pd.DataFrame(columns=list(TAXELS_COLUMNS))))
-    space_data = {
-        "part": config.part,
-        "resolution": config.resolution,
-        "body": config.body,
-        "mode": config.mode,
-        "modules": [m.name for m in env.modules],
-        "env_version": str(getattr(env, "version", "")),
-    }
-    atomic_write(directory / SPACE_FILE, json_bytes(space_data))
-
-
-def _task_files(config: ExperimentConfig, directory: Path) -> None:
-    """A single-part experiment's ``taxels.csv`` (with reachability) and ``space.json``."""
-    env = make_environment(config, rng=np.random.default_rng(0))
-    space = env.observation_space
-    action = env.action_space
-    is_test = np.zeros(space.n_taxels, dtype=bool)
-    is_test[list(space.test_taxels)] = True
-    reachable = _reachability(config, env, space.n_taxels)
-    taxels = pd.DataFrame(
-        {
-            "taxel": np.arange(space.n_taxels),
-            "u": space.taxels[:, 0],
-            "v": space.taxels[:, 1],
-            "is_test": is_test,
-            "reachable": reachable,
-        },
-        columns=list(TAXELS_COLUMNS),
-    )
-    space_data = {
-        "part": space.part,
-        "resolution": config.resolution,
-        "projection": space.projection,
-        "metric": space.metric,
-        "low": space.low.tolist(),
-        "high": space.high.tolist(),
-        "taxel_low": space.taxel_low.tolist(),
-        "taxel_high": space.taxel_high.tolist(),
-        "n_taxels": space.n_taxels,
-        "test_taxels": list(space.test_taxels),
-        "body": config.body,
-        "hand": config.hand,
-        "mode": config.mode,
-        "env_version": str(getattr(env, "version", "")),
-        "joints": list(action.names),
-        "joint_low": action.low.tolist(),
-        "joint_high": action.high.tolist(),
-        "home": action.home.tolist(),
-    }
-    atomic_write(directory / TAXELS_FILE, csv_bytes(taxels))
-    atomic_write(directory / SPACE_FILE, json_bytes(space_data))
-
-
-def _reachability(config: ExperimentConfig, env: Any, n_taxels: int) -> list[Any]:
-    """Per taxel: whether the shipped reachability table counts it reachable (None: unknown).
-
-    The table (:mod:`selftouch.simulation.reachability_table`) is computed once by
-    ``benchmarks/reachability.py``; a setting it lacks (the left hand, the wrists, the toy body) or
-    a table of another task version is unknown.
-    """
-    if config.body != "nao":
-        return [None] * n_taxels
-    from selftouch.simulation.reachability_table import table_reachable
-
-    reachable = table_reachable(config.hand, config.part, config.resolution, config.collisions)
-    if reachable is None or len(reachable) != n_taxels:
-        return [None] * n_taxels
-    return list(reachable)
 
 
 def default_results_dir(study: StudyConfig, root: str | Path = "results") -> Path:
@@ -418,8 +338,6 @@ def prepare_study_dir(
 
 def running_versions() -> dict[str, str | None]:
     """The selftouch and MuJoCo versions of this process (what a resume must match)."""
-    from selftouch.experiments.trial import versions
-
     found = versions()
     return {"selftouch": found["selftouch"], "mujoco": found["mujoco"]}
 
