@@ -21,7 +21,8 @@ from dataclasses import dataclass
 from typing import Any
 
 from selftouch.experiments.config import ExperimentConfig
-from selftouch.experiments.trial import TrialResult, run_trial
+from selftouch.experiments.recording import TrialRecord
+from selftouch.experiments.trial import run_trial
 from selftouch.validation import ParameterError
 
 __all__ = [
@@ -240,7 +241,7 @@ def _reason(error: BaseException) -> str:
     return str(error).split(": ")[-1].strip() or type(error).__name__
 
 
-def iter_dask(tasks: Sequence[Task], scheduler: DaskScheduler) -> Iterator[TrialResult]:
+def iter_dask(tasks: Sequence[Task], scheduler: DaskScheduler) -> Iterator[TrialRecord]:
     """Run tasks on a connected Dask scheduler; stop when it has had no worker for too long."""
     client = scheduler.client
     futures = [client.submit(run_trial, config, trial, pure=False) for config, trial in tasks]
@@ -279,11 +280,11 @@ def iter_dask(tasks: Sequence[Task], scheduler: DaskScheduler) -> Iterator[Trial
             client.cancel(list(pending.values()))
 
 
-def _dask_result(future: Any, scheduler: DaskScheduler, task: Task) -> TrialResult:
+def _dask_result(future: Any, scheduler: DaskScheduler, task: Task) -> TrialRecord:
     """The trial result of a finished Dask future, or a :class:`SchedulerError`."""
     config, trial = task
     try:
-        result: TrialResult = future.result()
+        result: TrialRecord = future.result()
         return result
     except cf.CancelledError:
         raise _lost(scheduler, f"trial {trial} of {config.name} was cancelled") from None

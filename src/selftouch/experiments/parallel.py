@@ -1,7 +1,7 @@
 """Running trials in parallel: in-process, a local process pool, or a Dask distributed cluster.
 
 Every backend runs the same pure function :func:`~selftouch.experiments.trial.run_trial` and yields
-its :class:`~selftouch.experiments.trial.TrialResult` to the caller, which writes the files.
+its result (a :class:`~selftouch.experiments.recording.TrialRecord`) to the caller, which writes the files.
 Workers therefore need no shared file system, and the number of workers never changes a result.
 
 - ``workers=1`` and no scheduler: trials run one after the other in this process.
@@ -41,7 +41,8 @@ from selftouch.experiments.cluster import (
     quiet_distributed,
 )
 from selftouch.experiments.config import ExperimentConfig
-from selftouch.experiments.trial import TrialResult, run_trial
+from selftouch.experiments.recording import TrialRecord
+from selftouch.experiments.trial import run_trial
 from selftouch.validation import ParameterError
 
 __all__ = [
@@ -113,7 +114,7 @@ def iter_trials(
     on_progress: Callable[[int], None] | None = None,
     scheduler_timeout: float = DEFAULT_SCHEDULER_TIMEOUT,
     worker_timeout: float = DEFAULT_WORKER_TIMEOUT,
-) -> Iterator[TrialResult]:
+) -> Iterator[TrialRecord]:
     """Run ``(config, trial)`` tasks; yield each result as it finishes (order not guaranteed).
 
     ``scheduler`` is a Dask address (connected here, within ``scheduler_timeout`` seconds, and
@@ -155,7 +156,7 @@ def _watch_parent(parent_pid: int) -> None:
             os._exit(1)
 
 
-def _run_in_worker(config: ExperimentConfig, trial: int) -> TrialResult:
+def _run_in_worker(config: ExperimentConfig, trial: int) -> TrialRecord:
     """Pool worker entry point: run a trial, reporting iterations to the progress queue."""
     put = None if _WORKER_QUEUE is None else _WORKER_QUEUE.put
     return run_trial(config, trial, progress=put)
@@ -163,7 +164,7 @@ def _run_in_worker(config: ExperimentConfig, trial: int) -> TrialResult:
 
 def _iter_pool(
     tasks: Sequence[Task], workers: int, on_progress: Callable[[int], None] | None
-) -> Iterator[TrialResult]:
+) -> Iterator[TrialRecord]:
     """Run tasks on a local process pool; terminate the workers if the caller stops early."""
     context = multiprocessing.get_context("spawn")
     progress_queue = context.Queue() if on_progress is not None else None

@@ -1,4 +1,7 @@
-"""What an experiment directory records about its task: the taxel table and the space record.
+"""An experiment's body, and what its directory records about its task.
+
+:func:`make_environment` builds the body task of a config (the Nao in MuJoCo, the toy body, or a
+whole-body modular body).
 
 :func:`task_records` builds the experiment's body once (with a fixed generator: nothing random is
 recorded) and returns the tables ``storage`` writes: ``taxels.csv`` (with the shipped reachability
@@ -15,10 +18,40 @@ import pandas as pd
 
 from selftouch.experiments.config import ExperimentConfig
 from selftouch.experiments.results import TAXELS_COLUMNS
-from selftouch.experiments.trial import make_environment
-from selftouch.experiments.whole_body import module_taxels
+from selftouch.experiments.whole_body import make_modular_environment, module_taxels
+from selftouch.interface import Environment
 
-__all__ = ["TaskRecords", "task_records", "reachability"]
+__all__ = ["make_environment", "TaskRecords", "task_records", "reachability"]
+
+
+def make_environment(config: ExperimentConfig, *, rng: np.random.Generator) -> Environment:
+    """Build the body task of ``config`` (the Nao in MuJoCo, or the toy body).
+
+    ``rng`` is the body's execution-noise generator (unused when ``motor_noise`` is 0). A
+    whole-body experiment gets its modular body (``experiments.whole_body``).
+    """
+    if config.whole_body:
+        return make_modular_environment(config.whole_body_config(), rng=rng)
+    if config.body == "toy":
+        from selftouch.simulation.toy import ToyArm, ToyArmConfig
+
+        geometry = ToyArmConfig.for_resolution(config.resolution, padding=config.goal_padding)
+        return ToyArm(geometry, motor_noise=config.motor_noise, rng=rng)
+    from selftouch.simulation import make_nao_task
+
+    return make_nao_task(
+        hand=config.hand,
+        part=config.part,
+        resolution=config.resolution,
+        mode=config.mode,
+        projection=config.projection,
+        metric=config.metric,
+        goal_padding=config.goal_padding,
+        collisions=config.collisions,
+        motor_noise=config.motor_noise,
+        start_jitter=config.start_jitter,
+        rng=rng,
+    )
 
 
 @dataclass(frozen=True, eq=False)

@@ -31,14 +31,14 @@ import pandas as pd
 
 from selftouch.experiments.config import ExperimentConfig
 from selftouch.experiments.evaluation import Checkpoint, TestOutcome, coverage_error
-from selftouch.experiments.results import METRICS_COLUMNS
-from selftouch.experiments.trial import (
+from selftouch.experiments.recording import (
     ProgressFn,
     TrialResult,
     tests_frame,
     trial_facts,
     trial_seed,
 )
+from selftouch.experiments.results import METRICS_COLUMNS
 
 __all__ = ["evaluate_policy", "rl_env_options", "run_rl_trial"]
 

@@ -19,11 +19,11 @@ from typing import IO, TYPE_CHECKING
 
 from selftouch.experiments.config import ExperimentConfig
 from selftouch.experiments.lock import results_lock
+from selftouch.experiments.recording import TrialRecord
 from selftouch.experiments.results import trial_dir
 from selftouch.experiments.storage import default_results_dir, prepare_study_dir, study_trials
 from selftouch.experiments.storage import write_trial as _write_trial
 from selftouch.experiments.study import StudyConfig
-from selftouch.experiments.trial import TrialResult
 
 if TYPE_CHECKING:
     from selftouch.experiments.parallel import DaskScheduler
@@ -89,7 +89,7 @@ class Progress:
         elif self.enabled and time.monotonic() - self._last_line >= self.log_every:
             self._line()
 
-    def trial_done(self, result: TrialResult) -> None:
+    def trial_done(self, result: TrialRecord) -> None:
         """One more trial finished and written."""
         self.trials_done += 1
         if self._bar is not None:

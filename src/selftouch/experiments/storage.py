@@ -19,6 +19,7 @@ from typing import Any
 
 from selftouch.experiments.config import ExperimentConfig
 from selftouch.experiments.preparation import task_records
+from selftouch.experiments.recording import TrialRecord, trial_seed, versions
 from selftouch.experiments.results import (
     EXPERIMENT_FILE,
     LOCK_FILE,
@@ -33,7 +34,6 @@ from selftouch.experiments.results import (
     atomic_write,
     csv_bytes,
     json_bytes,
-    npz_bytes,
     read_experiment,
     read_json,
     read_meta,
@@ -43,7 +43,6 @@ from selftouch.experiments.results import (
     write_trial_files,
 )
 from selftouch.experiments.study import StudyConfig
-from selftouch.experiments.trial import TrialResult, trial_seed, versions
 from selftouch.experiments.variants import config_hash, hashed_data
 
 __all__ = [
@@ -113,7 +112,7 @@ def _install_record() -> dict[str, Any]:
     return {"source": f"installed from {record.get('url')} (no commit recorded)"}
 
 
-def write_trial(result: TrialResult, directory: str | Path) -> Path:
+def write_trial(result: TrialRecord, directory: str | Path) -> Path:
     """Write a trial's files into ``directory`` (cleared first), ``meta.json`` last."""
     config = result.config
     seed = trial_seed(config, result.trial)
@@ -122,14 +121,8 @@ def write_trial(result: TrialResult, directory: str | Path) -> Path:
         "config": json_bytes(
             {"config": config.to_dict(), "trial": result.trial, "seed": seed_data}
         ),
-        "metrics": csv_bytes(result.metrics),
-        "tests": csv_bytes(result.tests),
-        "dataset": npz_bytes(result.dataset),
+        **result.files(),
     }
-    if result.interest is not None:
-        files["interest"] = npz_bytes(result.interest)
-    for role, table in result.tables.items():
-        files[role] = csv_bytes(table)
     info = result.info
     meta = {
         "experiment": config.name,

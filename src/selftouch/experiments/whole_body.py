@@ -20,16 +20,29 @@ module are in the choices table (one row per iteration). Module names are ``<han
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
 import pandas as pd
 
+from selftouch.experiments.config import ExperimentConfig
 from selftouch.experiments.evaluation import evaluate
+from selftouch.experiments.recording import (
+    CountingEnvironment,
+    ProgressFn,
+    tests_frame,
+    trial_facts,
+)
+from selftouch.experiments.results import (
+    METRICS_COLUMNS,
+    MODULE_TESTS_COLUMNS,
+    MODULES_COLUMNS,
+    TESTS_COLUMNS,
+    csv_bytes,
+    npz_bytes,
+)
 from selftouch.experiments.results import MODULE_TAXELS_COLUMNS as MODULE_TAXELS_FILE_COLUMNS
-from selftouch.experiments.results import MODULE_TESTS_COLUMNS, MODULES_COLUMNS
 from selftouch.robot.nao import DEFAULT_MOTOR_NOISE
 from selftouch.validation import Interval, Options, ParameterError, param, validate_fields
 
@@ -41,9 +54,11 @@ __all__ = [
     "whole_body_seed",
     "make_modular_environment",
     "run_whole_body_trial",
+    "WholeBodyTrialResult",
+    "run_whole_body_experiment",
+    "whole_body_totals",
 ]
 
-ProgressFn = Callable[[int], None]
 
 #: Columns of the per-module metrics (``modules.csv``): ``module``, then ``METRICS_COLUMNS``.
 MODULE_METRICS_COLUMNS: tuple[str, ...] = MODULES_COLUMNS
@@ -205,7 +220,6 @@ def run_whole_body_trial(
     config: WholeBodyConfig, trial: int, *, progress: ProgressFn | None = None
 ) -> WholeBodyResult:
     """Run trial ``trial`` of ``config`` in memory: a pure function of (config, trial)."""
-    from selftouch.experiments.trial import CountingEnvironment, tests_frame, trial_facts
     from selftouch.exploration.modular import ModularAgent, ModuleEnvironment
     from selftouch.exploration.modular_configs import get_modular_strategy
 
@@ -369,3 +383,104 @@ def module_taxels(env: Any, modules: Any) -> pd.DataFrame:
             )
         )
     return pd.concat(frames, ignore_index=True)[list(MODULE_TAXELS_COLUMNS)]
+
+
+@dataclass(frozen=True, eq=False)
+class WholeBodyTrialResult:
+    """A whole-body trial of an experiment: its modules (:class:`WholeBodyResult`) and its files.
+
+    Its files are the modules' tables (``modules.csv``, ``module_tests.csv``, ``choices.csv``) and,
+    for the readers of single-part files, ``metrics.csv`` with every module's targets together
+    (:func:`whole_body_totals`), an empty ``tests.csv`` and ``dataset.npz`` with every module's
+    memory one after the other (``module``: its index).
+
+    Args:
+        config: the experiment config; trial: the trial index; modules: the modules' result.
+    """
+
+    config: ExperimentConfig
+    trial: int
+    modules: WholeBodyResult
+
+    @property
+    def info(self) -> dict[str, Any]:
+        """Trial facts for ``meta.json``: touches and memory summed over the modules."""
+        info = dict(self.modules.info)
+        info["touches"] = int(sum(info["touches"].values()))
+        info["database_size"] = sum(len(d["taxel"]) for d in self.modules.datasets.values())
+        return info
+
+    def dataset(self) -> dict[str, np.ndarray]:
+        """``dataset.npz``: every module's memory in turn, the goal and touches of every step."""
+        datasets, choices = self.modules.datasets, self.modules.choices
+        names = list(datasets)
+        return {
+            "q": np.concatenate([datasets[m]["q"] for m in names]),
+            "x": np.concatenate([datasets[m]["x"] for m in names]),
+            "taxel": np.concatenate([datasets[m]["taxel"] for m in names]).astype(np.int64),
+            "module": np.concatenate(
+                [np.full(len(datasets[m]["taxel"]), i, dtype=np.int64) for i, m in enumerate(names)]
+            ),
+            "goals": choices[["goal_u", "goal_v"]].to_numpy(dtype=np.float64),
+            "step_touches": (choices.filter(like="touch_") >= 0).sum(axis=1).to_numpy(np.int64),
+            "step_movements": np.ones(len(choices), dtype=np.int64),
+        }
+
+    def files(self) -> dict[str, bytes]:
+        """The trial's data files by ``results.TRIAL_FILES`` role (all but config and meta)."""
+        return {
+            "metrics": csv_bytes(whole_body_totals(self.modules.metrics)),
+            "tests": csv_bytes(pd.DataFrame(columns=list(TESTS_COLUMNS))),
+            "dataset": npz_bytes(self.dataset()),
+            **{role: csv_bytes(table) for role, table in self.modules.tables.items()},
+        }
+
+
+def run_whole_body_experiment(
+    config: ExperimentConfig, trial: int, *, progress: ProgressFn | None = None
+) -> WholeBodyTrialResult:
+    """Run trial ``trial`` of a whole-body experiment (:func:`run_whole_body_trial` on its config)."""
+    result = run_whole_body_trial(config.whole_body_config(), trial, progress=progress)
+    return WholeBodyTrialResult(config=config, trial=trial, modules=result)
+
+
+def whole_body_totals(modules: pd.DataFrame) -> pd.DataFrame:
+    """``metrics.csv`` of a whole-body trial: per checkpoint, every module's targets together.
+
+    Counts are summed; rates and errors are averaged over what they are rates of (MRE over the
+    reached targets, the error of all tries over the touching tries, rates over all tries).
+    """
+    rows = []
+    for iteration, group in modules.groupby("iteration", sort=True):
+        reached = group["n_targets"] - group["unreached"]
+        tries = group["n_targets"] * group["eval_repeats"]
+        touching = group["touch_rate"] * tries
+
+        def weighted(column: str, weights: pd.Series, group: pd.DataFrame = group) -> float:
+            values = group[column].to_numpy(dtype=np.float64)
+            w = weights.to_numpy(dtype=np.float64)
+            keep = np.isfinite(values) & (w > 0)
+            return float(np.average(values[keep], weights=w[keep])) if keep.any() else np.nan
+
+        rows.append(
+            {
+                "iteration": int(iteration),
+                "movements": int(group["movements"].max()),
+                "touches": int(group["touches"].sum()),
+                "cumulative_touches": int(group["cumulative_touches"].sum()),
+                "mre_cm": weighted("mre_cm", reached),
+                "mre_all_cm": weighted("mre_all_cm", touching),
+                "reached_exact": int(group["reached_exact"].sum()),
+                "reached_error": int(group["reached_error"].sum()),
+                "unreached": int(group["unreached"].sum()),
+                "n_targets": int(group["n_targets"].sum()),
+                "eval_repeats": int(group["eval_repeats"].max()),
+                "exact_rate": weighted("exact_rate", tries),
+                "touch_rate": weighted("touch_rate", tries),
+                "coverage_error_cm": weighted("coverage_error_cm", group["n_targets"]),
+                "grid_mre_cm": np.nan,
+                "grid_unreached": -1,
+                "database_size": int(group["database_size"].sum()),
+            }
+        )
+    return pd.DataFrame(rows, columns=list(METRICS_COLUMNS))
