@@ -355,43 +355,12 @@ def load_results(results_dir: str | Path) -> Results:
             f"RESULTS directory '{results_dir}' does not exist. Run `selftouch run` first."
         )
     kind, dirs, study = _kind_and_experiment_dirs(root)
-    warnings: list[str] = []
-    skipped: list[Any] = []
-    read: dict[bool, list[tuple[Path, dict[str, Any], dict[str, Any]]]] = {False: [], True: []}
-    for d in dirs:
-        try:
-            data, space = results_format.read_experiment(d), results_format.read_space(d)
-        except ResultsError as exc:
-            warnings.append(f"{exc} Experiment {d.name} skipped.")
-        else:
-            read[dict(data["config"]).get("part") == WHOLE_BODY].append((d, data, space))
-    only = root.name if kind == "trial" else None
-    found: dict[bool, list[Experiment]] = {False: [], True: []}
-    frames: dict[str, list[pd.DataFrame]] = {
-        k: [] for k in ("metrics", "tests", "taxels", *WHOLE_BODY_ROLES, "module_taxels")
-    }
-    for whole_body, group in read.items():
-        variants = _variants([data["config"] for _, data, _ in group])
-        reader = whole_body_files if whole_body else single_part_files
-        for (d, data, space), variant in zip(group, variants, strict=True):
-            trials = read_trials(d, only, skipped, warnings, reader)
-            if not trials:
-                continue
-            e = _experiment(d, data, space, variant, [t for t, _ in trials])
-            found[whole_body].append(e)
-            for t, files in trials:
-                for role, frame in files.items():
-                    frames[role].append(_tag(frame, e, t))
-            try:
-                taxels = read_taxel_table(d, whole_body=whole_body)
-            except ResultsError as exc:
-                warnings.append(f"{exc} Taxel layers left out of the figures.")
-            else:
-                frames["module_taxels" if whole_body else "taxels"].append(
-                    taxels.assign(experiment=e.name)
-                )
-    experiments, whole = found[False], found[True]
+    reading = _Reading(only=root.name if kind == "trial" else None)
+    records = reading.records(dirs)
+    experiments = reading.experiments(records[False], whole_body=False)
+    whole = reading.experiments(records[True], whole_body=True)
     if not experiments and not whole:
+        skipped = reading.skipped
         why = f"{len(skipped)} damaged or unfinished skipped" if skipped else "no meta.json found"
         raise ResultsError(
             f"RESULTS directory '{results_dir}' has no complete trials ({why}). "
@@ -399,22 +368,18 @@ def load_results(results_dir: str | Path) -> Results:
         )
     _sort(experiments, lambda e: strategy_sort_key(e.strategy))
     _sort(whole, lambda e: modular_sort_key(e.selection, e.module_strategy))
-    metrics = _concat(frames["metrics"], [*_TAGS, *results_format.METRICS_COLUMNS])
-    metrics = metrics.sort_values(["experiment", "trial", "iteration"], kind="stable")
-    interval = metrics.groupby(["experiment", "trial"])["iteration"].diff()
-    interval = interval.fillna(metrics["iteration"]).where(lambda s: s > 0)
-    metrics["touches_per_100"] = metrics["touches"] * 100.0 / interval
+    frames = reading.frames
     tests = _concat(frames["tests"], [*_TAGS, *results_format.TESTS_COLUMNS])
     taxels = _concat(frames["taxels"], [*results_format.TAXELS_COLUMNS, "experiment"])
     return Results(
         root=root,
         kind=kind,
         experiments=experiments,
-        metrics=metrics.reset_index(drop=True),
+        metrics=_metrics(frames["metrics"]),
         tests=tests,
         taxels=taxels,
-        skipped=skipped,
-        warnings=[*warnings, *_touched_unreachable(taxels, tests, experiments)],
+        skipped=reading.skipped,
+        warnings=[*reading.warnings, *_touched_unreachable(taxels, tests, experiments)],
         study=study,
         whole_body=whole,
         modules=_concat(frames["modules"], [*_TAGS, *results_format.MODULES_COLUMNS]),
@@ -424,6 +389,71 @@ def load_results(results_dir: str | Path) -> Results:
         choices=_concat(frames["choices"], [*_TAGS, "iteration", "module"]),
         module_taxels=_concat(frames["module_taxels"], []),
     )
+
+
+_Record = tuple[Path, dict[str, Any], dict[str, Any]]
+
+
+class _Reading:
+    """The experiments of one results directory as they are read: their frames, what was skipped.
+
+    A single-part experiment's trials are read from ``metrics.csv`` and ``tests.csv``, a
+    whole-body one's from its modules' files (``modules.csv``, ``module_tests.csv``,
+    ``choices.csv``): each kind from its own files, never one from the other's.
+    """
+
+    def __init__(self, only: str | None) -> None:
+        self.only = only
+        self.warnings: list[str] = []
+        self.skipped: list[Any] = []
+        self.frames: dict[str, list[pd.DataFrame]] = {
+            k: [] for k in ("metrics", "tests", "taxels", *WHOLE_BODY_ROLES, "module_taxels")
+        }
+
+    def records(self, dirs: list[Path]) -> dict[bool, list[_Record]]:
+        """The readable experiment records, single-part (False) and whole-body (True)."""
+        read: dict[bool, list[_Record]] = {False: [], True: []}
+        for d in dirs:
+            try:
+                data, space = results_format.read_experiment(d), results_format.read_space(d)
+            except ResultsError as exc:
+                self.warnings.append(f"{exc} Experiment {d.name} skipped.")
+            else:
+                read[dict(data["config"]).get("part") == WHOLE_BODY].append((d, data, space))
+        return read
+
+    def experiments(self, group: list[_Record], *, whole_body: bool) -> list[Experiment]:
+        """The experiments of one kind with a complete trial; their frames are kept."""
+        found = []
+        variants = _variants([data["config"] for _, data, _ in group])
+        reader = whole_body_files if whole_body else single_part_files
+        for (d, data, space), variant in zip(group, variants, strict=True):
+            trials = read_trials(d, self.only, self.skipped, self.warnings, reader)
+            if not trials:
+                continue
+            e = _experiment(d, data, space, variant, [t for t, _ in trials])
+            found.append(e)
+            for t, files in trials:
+                for role, frame in files.items():
+                    self.frames[role].append(_tag(frame, e, t))
+            try:
+                taxels = read_taxel_table(d, whole_body=whole_body)
+            except ResultsError as exc:
+                self.warnings.append(f"{exc} Taxel layers left out of the figures.")
+            else:
+                role = "module_taxels" if whole_body else "taxels"
+                self.frames[role].append(taxels.assign(experiment=e.name))
+        return found
+
+
+def _metrics(frames: list[pd.DataFrame]) -> pd.DataFrame:
+    """Every checkpoint of every single-part trial, with ``touches_per_100``."""
+    metrics = _concat(frames, [*_TAGS, *results_format.METRICS_COLUMNS])
+    metrics = metrics.sort_values(["experiment", "trial", "iteration"], kind="stable")
+    interval = metrics.groupby(["experiment", "trial"])["iteration"].diff()
+    interval = interval.fillna(metrics["iteration"]).where(lambda s: s > 0)
+    metrics["touches_per_100"] = metrics["touches"] * 100.0 / interval
+    return metrics.reset_index(drop=True)
 
 
 def _touched_unreachable(
