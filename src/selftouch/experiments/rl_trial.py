@@ -24,14 +24,17 @@ the learner's seed and the evaluation env's seed.
 from __future__ import annotations
 
 import time
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
+from selftouch.experiments import strategies
 from selftouch.experiments.config import ExperimentConfig
 from selftouch.experiments.evaluation import Checkpoint, TestOutcome, coverage_error
 from selftouch.experiments.recording import (
+    ProgressBatch,
     ProgressFn,
     TrialResult,
     tests_frame,
@@ -45,9 +48,7 @@ __all__ = ["evaluate_policy", "rl_env_options", "run_rl_trial"]
 
 def rl_env_options(config: ExperimentConfig) -> dict[str, Any]:
     """The :class:`~selftouch.gym.SelfTouchEnv` options of an RL experiment (preset + task)."""
-    from selftouch.rl import get_method
-
-    preset = get_method(config.strategy)
+    preset = strategies.rl_method(config.strategy)
     return {
         **preset.env,
         "hand": config.hand,
@@ -92,11 +93,12 @@ def _evaluate(policy: Any, env: Any, repeats: int) -> tuple[TestOutcome, int]:
 
 
 class _Log:
-    """The training movements: touches per checkpoint interval, and the dataset rows."""
+    """The training movements (touches per checkpoint interval, dataset rows) and evaluations."""
 
-    def __init__(self, env: Any, n: int) -> None:
+    def __init__(self, env: Any, n: int, progress: ProgressBatch) -> None:
         self.env = env
         self.space = env.task.observation_space
+        self.progress = progress
         self.movements = 0
         self.interval_touches = 0
         self.cumulative = 0
@@ -104,8 +106,13 @@ class _Log:
         self.taxel: list[int] = []
         self.goals = np.full((n, self.space.obs_dim), np.nan)
         self.step_touches = np.zeros(n, dtype=np.int64)
+        self.rows: list[dict[str, Any]] = []
+        self.tests: list[pd.DataFrame] = []
+        self.eval_seconds = 0.0
+        self.eval_movements = 0
 
-    def record(self, info: dict[str, Any]) -> None:
+    def record(self, info: Mapping[str, Any]) -> None:
+        """One training movement (its env ``info``)."""
         i = self.movements  # training stops at the budget: i < n
         self.movements += 1
         self.goals[i] = self.space.taxels[int(info["target_taxel"]), : self.space.obs_dim]
@@ -115,8 +122,31 @@ class _Log:
             self.q.append(np.array(self.env.posture, dtype=np.float64))
             self.taxel.append(int(info["taxel"]))
             self.step_touches[i] = 1
+        self.progress.step(self.movements)
+
+    def checkpoint(self, steps: int, policy: Any, eval_env: Any, repeats: int) -> None:
+        """Evaluate ``policy`` after ``steps`` training movements."""
+        t0 = time.perf_counter()
+        outcome, movements = _evaluate(policy, eval_env, repeats)
+        self.eval_movements += movements
+        self.eval_seconds += time.perf_counter() - t0
+        touched = np.asarray(self.taxel, dtype=np.int64)
+        checkpoint = Checkpoint(
+            iteration=steps,
+            movements=steps,
+            touches=self.interval_touches,
+            cumulative_touches=self.cumulative,
+            test=outcome,
+            grid=None,
+            coverage_error_m=coverage_error(self.space, touched),
+            database_size=steps,
+        )
+        self.rows.append(checkpoint.row())
+        self.tests.append(tests_frame(steps, outcome, self.space.taxels))
+        self.interval_touches = 0
 
     def dataset(self, motor_dim: int) -> dict[str, np.ndarray]:
+        """``dataset.npz``: the touching movements, every step's goal and touch."""
         taxel = np.asarray(self.taxel, dtype=np.int64)
         q = np.asarray(self.q, dtype=np.float64).reshape(-1, motor_dim)
         return {
@@ -134,10 +164,10 @@ def run_rl_trial(
 ) -> TrialResult:
     """Run trial ``trial`` of an RL experiment in memory: a pure function of (config, trial)."""
     from selftouch.gym import SelfTouchEnv
-    from selftouch.rl import get_method, train
+    from selftouch.rl import train
 
     start = time.perf_counter()
-    preset = get_method(config.strategy)
+    preset = strategies.rl_method(config.strategy)
     options = rl_env_options(config)
     train_env = SelfTouchEnv(**options)
     eval_env = SelfTouchEnv(**{**options, "task": train_env.task})
@@ -146,39 +176,11 @@ def run_rl_trial(
     )
     train_env.reset(seed=env_seed)
     eval_env.reset(seed=eval_seed)
-    space = train_env.task.observation_space
     n = config.n_iterations
-    log = _Log(train_env, n)
-    rows: list[dict[str, Any]] = []
-    tests: list[pd.DataFrame] = []
-    timing = {"eval": 0.0, "eval_movements": 0, "pending": 0}
-
-    def on_step(info: Any) -> None:
-        log.record(info)
-        timing["pending"] += 1
-        if progress is not None and (timing["pending"] >= 10 or log.movements == n):
-            progress(int(timing["pending"]))
-            timing["pending"] = 0
+    log = _Log(train_env, n, ProgressBatch(progress, n))
 
     def on_checkpoint(steps: int, policy: Any) -> None:
-        t0 = time.perf_counter()
-        outcome, movements = _evaluate(policy, eval_env, config.eval_repeats)
-        timing["eval_movements"] += movements
-        timing["eval"] += time.perf_counter() - t0
-        touched = np.asarray(log.taxel, dtype=np.int64)
-        checkpoint = Checkpoint(
-            iteration=steps,
-            movements=steps,
-            touches=log.interval_touches,
-            cumulative_touches=log.cumulative,
-            test=outcome,
-            grid=None,
-            coverage_error_m=coverage_error(space, touched),
-            database_size=steps,
-        )
-        rows.append(checkpoint.row())
-        tests.append(tests_frame(steps, outcome, space.taxels))
-        log.interval_touches = 0
+        log.checkpoint(steps, policy, eval_env, config.eval_repeats)
 
     try:
         train(
@@ -187,7 +189,7 @@ def run_rl_trial(
             n,
             learner_seed,
             checkpoints=config.checkpoints,
-            on_step=on_step,
+            on_step=log.record,
             on_checkpoint=on_checkpoint,
         )
     finally:
@@ -196,9 +198,9 @@ def run_rl_trial(
     info = {
         **trial_facts(
             start=start,
-            eval_seconds=timing["eval"],
+            eval_seconds=log.eval_seconds,
             movements=log.movements,
-            eval_movements=int(timing["eval_movements"]),
+            eval_movements=int(log.eval_movements),
             env=train_env.task,
         ),
         "touches": int(log.cumulative),
@@ -208,8 +210,8 @@ def run_rl_trial(
     return TrialResult(
         config=config,
         trial=trial,
-        metrics=pd.DataFrame(rows, columns=list(METRICS_COLUMNS)),
-        tests=pd.concat(tests, ignore_index=True),
+        metrics=pd.DataFrame(log.rows, columns=list(METRICS_COLUMNS)),
+        tests=pd.concat(log.tests, ignore_index=True),
         dataset=log.dataset(train_env.task.action_space.motor_dim),
         interest=None,
         info=info,

@@ -31,6 +31,8 @@ __all__ = [
     "get",
     "names",
     "resolve",
+    "rl_method",
+    "modular",
 ]
 
 StrategyKind = Literal["single-part", "modular", "rl"]
@@ -115,6 +117,30 @@ def get(name: str) -> Strategy:
             f"Unknown strategy {name!r}.{_suggest(str(name), list(STRATEGIES))} Available "
             f"strategies: {', '.join(STRATEGIES)}."
         ) from None
+
+
+def rl_method(name: str) -> RLMethod:
+    """The deep-RL preset ``name`` (ParameterError for a strategy of another kind)."""
+    preset = _of_kind(name, "rl").preset
+    assert isinstance(preset, RLMethod)
+    return preset
+
+
+def modular(name: str) -> ModularStrategyConfig:
+    """The modular (whole-body) strategy ``name`` (ParameterError for another kind)."""
+    preset = _of_kind(name, "modular").preset
+    assert isinstance(preset, ModularStrategyConfig)
+    return preset
+
+
+def _of_kind(name: str, kind: StrategyKind) -> Strategy:
+    strategy = get(name)
+    if strategy.kind != kind:
+        raise ParameterError(
+            f"Strategy {name!r} is a {strategy.kind} strategy, not a {kind} one; {kind} "
+            f"strategies: {list(names(kind))}."
+        )
+    return strategy
 
 
 def resolve(name: str, overrides: Mapping[str, Any]) -> Any:
