@@ -26,10 +26,12 @@ from typing import Any, Literal
 import numpy as np
 import pandas as pd
 
+from selftouch.experiments import strategies
 from selftouch.experiments.config import ExperimentConfig
 from selftouch.experiments.evaluation import evaluate
 from selftouch.experiments.recording import (
     CountingEnvironment,
+    ProgressBatch,
     ProgressFn,
     tests_frame,
     trial_facts,
@@ -43,6 +45,7 @@ from selftouch.experiments.results import (
     npz_bytes,
 )
 from selftouch.experiments.results import MODULE_TAXELS_COLUMNS as MODULE_TAXELS_FILE_COLUMNS
+from selftouch.exploration.modular import ModularAgent, ModuleEnvironment
 from selftouch.robot.nao import DEFAULT_MOTOR_NOISE
 from selftouch.validation import Interval, Options, ParameterError, param, validate_fields
 
@@ -67,9 +70,7 @@ MODULE_TAXELS_COLUMNS: tuple[str, ...] = MODULE_TAXELS_FILE_COLUMNS
 
 
 def _strategies() -> tuple[str, ...]:
-    from selftouch.exploration.modular_configs import modular_strategy_names
-
-    return modular_strategy_names()
+    return strategies.names("modular")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -220,148 +221,167 @@ def run_whole_body_trial(
     config: WholeBodyConfig, trial: int, *, progress: ProgressFn | None = None
 ) -> WholeBodyResult:
     """Run trial ``trial`` of ``config`` in memory: a pure function of (config, trial)."""
-    from selftouch.exploration.modular import ModularAgent, ModuleEnvironment
-    from selftouch.exploration.modular_configs import get_modular_strategy
-
     start = time.perf_counter()
     agent_seed, env_seed, eval_seed = whole_body_seed(config, trial).spawn(3)
     env = make_modular_environment(config, rng=np.random.default_rng(env_seed))
-    strategy = get_modular_strategy(config.strategy)
+    strategy = strategies.modular(config.strategy)
     agent = ModularAgent(
         env, strategy, rng=np.random.default_rng(agent_seed), n_iterations=config.n_iterations
     )
     eval_rng = np.random.default_rng(eval_seed)
     eval_body = env.with_rng(eval_rng)
-    modules = agent.modules
-    views = [CountingEnvironment(ModuleEnvironment(eval_body, m)) for m in modules]
-    parts = sorted({m.part for m in modules}, key=[m.part for m in modules].index)
-
-    n = config.n_iterations
-    chosen = np.zeros(n, dtype=np.int64)
-    phase = np.zeros(n, dtype=bool)
-    goals = np.full((n, 2), np.nan)
-    progresses = np.full(n, np.nan)
-    touched = np.full((n, len(parts)), -1, dtype=np.int64)
-    interests = np.zeros((n, len(modules)))
-    counts = np.zeros(len(modules), dtype=np.int64)
-    interval = np.zeros(len(modules), dtype=np.int64)
-    cumulative = np.zeros(len(modules), dtype=np.int64)
-    own = [[k for k, o in enumerate(modules) if o.hand == m.hand] for m in modules]
-    part_index = {p: j for j, p in enumerate(parts)}
+    log = _Log(agent, config.n_iterations)
+    views = [CountingEnvironment(ModuleEnvironment(eval_body, m)) for m in log.modules]
     checkpoints = set(config.checkpoints)
-    rows: list[dict[str, Any]] = []
-    tests: list[pd.DataFrame] = []
-    maps: dict[str, tuple[list[int], list[np.ndarray]]] = {}
-    eval_seconds = 0.0
-    pending = 0
-
-    for i in range(n):
-        record = agent.step()
-        k = record.module
-        chosen[i] = k
-        counts[k] += 1
-        phase[i] = record.phase == "explore"
-        if record.goal is not None:
-            goals[i] = record.goal[:2]
-        if record.progress is not None:
-            progresses[i] = record.progress
-        for part, touch in record.touches.items():
-            touched[i, part_index[part]] = touch.taxel
-            for j in own[k]:
-                if modules[j].part == part:
-                    interval[j] += 1
-                    cumulative[j] += 1
-        interests[i] = agent.interests()
-        iteration = i + 1
-        if iteration in checkpoints:
-            t0 = time.perf_counter()
-            for j, module in enumerate(modules):
-                view = views[j]
-                checkpoint = evaluate(
-                    agent.learner(j),
-                    view,
-                    iteration=iteration,
-                    movements=int(agent.movements),
-                    touches=int(interval[j]),
-                    cumulative_touches=int(cumulative[j]),
-                    grid_size=0,
-                    grid_tries=1,
-                    grid_retry_sigma=0.0,
-                    rng=eval_rng,
-                    repeats=config.eval_repeats,
-                )
-                rows.append({"module": module.name, **checkpoint.row()})
-                frame = tests_frame(iteration, checkpoint.test, view.observation_space.taxels)
-                tests.append(frame.assign(module=module.name)[list(MODULE_TESTS_COLUMNS)])
-                imap = agent.interest_model(j).interest_map()
-                if imap is not None:
-                    its, ms = maps.setdefault(module.name, ([], []))
-                    its.append(iteration)
-                    ms.append(np.asarray(imap, dtype=np.float64))
-            interval[:] = 0
-            eval_seconds += time.perf_counter() - t0
-        pending += 1
-        if progress is not None and (pending >= 10 or iteration == n):
-            progress(pending)
-            pending = 0
-
-    names = [m.name for m in modules]
-    choices = pd.DataFrame(
-        {
-            "iteration": np.arange(1, n + 1, dtype=np.int64),
-            "module": np.array(names, dtype=object)[chosen],
-            "phase": np.where(phase, "explore", "bootstrap"),
-            "goal_u": goals[:, 0],
-            "goal_v": goals[:, 1],
-            "progress": progresses,
-            **{f"touch_{p}": touched[:, j] for j, p in enumerate(parts)},
-            **{f"interest_{name}": interests[:, j] for j, name in enumerate(names)},
-        }
-    )
-    datasets = {}
-    for j, module in enumerate(modules):
-        database = agent.database(j)
-        arrays = database.to_arrays()
-        datasets[module.name] = {
-            "q": arrays["q"].reshape(-1, database.motor_dim),
-            "x": arrays["x"].reshape(-1, database.obs_dim),
-            "taxel": arrays["taxel"].reshape(-1),
-        }
-    interest = {
-        name: {
-            "iterations": np.asarray(its, dtype=np.int64),
-            "maps": np.stack(ms),
-            "low": np.asarray(env.observation_space(modules[names.index(name)]).low),
-            "high": np.asarray(env.observation_space(modules[names.index(name)]).high),
-        }
-        for name, (its, ms) in maps.items()
-    }
+    batch = ProgressBatch(progress, config.n_iterations)
+    for i in range(config.n_iterations):
+        log.step(i, agent.step())
+        if i + 1 in checkpoints:
+            log.checkpoint(i + 1, views, eval_rng, config.eval_repeats)
+        batch.step(i + 1)
+    modules = log.modules
     info = {
         **trial_facts(
             start=start,
-            eval_seconds=eval_seconds,
+            eval_seconds=log.eval_seconds,
             movements=int(agent.movements),
             eval_movements=int(sum(v.movements for v in views)),
             env=env,
         ),
-        "touches": {m.name: int(c) for m, c in zip(modules, cumulative, strict=True)},
-        "chosen": {m.name: int(c) for m, c in zip(modules, counts, strict=True)},
-        "modules": names,
+        "touches": {m.name: int(c) for m, c in zip(modules, log.cumulative, strict=True)},
+        "chosen": {m.name: int(c) for m, c in zip(modules, log.counts, strict=True)},
+        "modules": [m.name for m in modules],
         "strategy": strategy.name,
     }
     return WholeBodyResult(
         config=config,
         trial=trial,
-        metrics=pd.DataFrame(rows, columns=list(MODULE_METRICS_COLUMNS)),
-        tests=pd.concat(tests, ignore_index=True)
-        if tests
+        metrics=pd.DataFrame(log.rows, columns=list(MODULE_METRICS_COLUMNS)),
+        tests=pd.concat(log.tests, ignore_index=True)
+        if log.tests
         else pd.DataFrame(columns=list(MODULE_TESTS_COLUMNS)),
-        choices=choices,
-        datasets=datasets,
-        interest=interest,
+        choices=log.choices(),
+        datasets=log.datasets(),
+        interest=log.interest(env),
         taxels=module_taxels(env, modules),
         info=info,
     )
+
+
+class _Log:
+    """What a whole-body trial records as it goes: every iteration's choice, every evaluation."""
+
+    def __init__(self, agent: Any, n: int) -> None:
+        self.agent = agent
+        modules = self.modules = agent.modules
+        self.parts = sorted({m.part for m in modules}, key=[m.part for m in modules].index)
+        self.chosen = np.zeros(n, dtype=np.int64)
+        self.phase = np.zeros(n, dtype=bool)
+        self.goals = np.full((n, 2), np.nan)
+        self.progresses = np.full(n, np.nan)
+        self.touched = np.full((n, len(self.parts)), -1, dtype=np.int64)
+        self.interests = np.zeros((n, len(modules)))
+        self.counts = np.zeros(len(modules), dtype=np.int64)
+        self.interval = np.zeros(len(modules), dtype=np.int64)
+        self.cumulative = np.zeros(len(modules), dtype=np.int64)
+        self.own = [[k for k, o in enumerate(modules) if o.hand == m.hand] for m in modules]
+        self.part_index = {p: j for j, p in enumerate(self.parts)}
+        self.rows: list[dict[str, Any]] = []
+        self.tests: list[pd.DataFrame] = []
+        self.maps: dict[str, tuple[list[int], list[np.ndarray]]] = {}
+        self.eval_seconds = 0.0
+
+    def step(self, i: int, record: Any) -> None:
+        """Iteration ``i`` (0-based) done: its module, phase, goal, progress and touches."""
+        k = record.module
+        self.chosen[i] = k
+        self.counts[k] += 1
+        self.phase[i] = record.phase == "explore"
+        if record.goal is not None:
+            self.goals[i] = record.goal[:2]
+        if record.progress is not None:
+            self.progresses[i] = record.progress
+        for part, touch in record.touches.items():
+            self.touched[i, self.part_index[part]] = touch.taxel
+            for j in self.own[k]:
+                if self.modules[j].part == part:
+                    self.interval[j] += 1
+                    self.cumulative[j] += 1
+        self.interests[i] = self.agent.interests()
+
+    def checkpoint(
+        self, iteration: int, views: list[Any], rng: np.random.Generator, repeats: int
+    ) -> None:
+        """Evaluate every module after ``iteration`` iterations; keep its interest map."""
+        agent = self.agent
+        t0 = time.perf_counter()
+        for j, module in enumerate(self.modules):
+            view = views[j]
+            checkpoint = evaluate(
+                agent.learner(j),
+                view,
+                iteration=iteration,
+                movements=int(agent.movements),
+                touches=int(self.interval[j]),
+                cumulative_touches=int(self.cumulative[j]),
+                grid_size=0,
+                grid_tries=1,
+                grid_retry_sigma=0.0,
+                rng=rng,
+                repeats=repeats,
+            )
+            self.rows.append({"module": module.name, **checkpoint.row()})
+            frame = tests_frame(iteration, checkpoint.test, view.observation_space.taxels)
+            self.tests.append(frame.assign(module=module.name)[list(MODULE_TESTS_COLUMNS)])
+            imap = agent.interest_model(j).interest_map()
+            if imap is not None:
+                its, ms = self.maps.setdefault(module.name, ([], []))
+                its.append(iteration)
+                ms.append(np.asarray(imap, dtype=np.float64))
+        self.interval[:] = 0
+        self.eval_seconds += time.perf_counter() - t0
+
+    def choices(self) -> pd.DataFrame:
+        """The choices table: one row per iteration."""
+        names = [m.name for m in self.modules]
+        return pd.DataFrame(
+            {
+                "iteration": np.arange(1, len(self.chosen) + 1, dtype=np.int64),
+                "module": np.array(names, dtype=object)[self.chosen],
+                "phase": np.where(self.phase, "explore", "bootstrap"),
+                "goal_u": self.goals[:, 0],
+                "goal_v": self.goals[:, 1],
+                "progress": self.progresses,
+                **{f"touch_{p}": self.touched[:, j] for j, p in enumerate(self.parts)},
+                **{f"interest_{name}": self.interests[:, j] for j, name in enumerate(names)},
+            }
+        )
+
+    def datasets(self) -> dict[str, dict[str, np.ndarray]]:
+        """Per module, the shared memory of its hand and part."""
+        datasets = {}
+        for j, module in enumerate(self.modules):
+            database = self.agent.database(j)
+            arrays = database.to_arrays()
+            datasets[module.name] = {
+                "q": arrays["q"].reshape(-1, database.motor_dim),
+                "x": arrays["x"].reshape(-1, database.obs_dim),
+                "taxel": arrays["taxel"].reshape(-1),
+            }
+        return datasets
+
+    def interest(self, env: Any) -> dict[str, dict[str, np.ndarray]]:
+        """Per module with a grid interest model, its maps at every checkpoint."""
+        names = [m.name for m in self.modules]
+        return {
+            name: {
+                "iterations": np.asarray(its, dtype=np.int64),
+                "maps": np.stack(ms),
+                "low": np.asarray(env.observation_space(self.modules[names.index(name)]).low),
+                "high": np.asarray(env.observation_space(self.modules[names.index(name)]).high),
+            }
+            for name, (its, ms) in self.maps.items()
+        }
 
 
 def module_taxels(env: Any, modules: Any) -> pd.DataFrame:
