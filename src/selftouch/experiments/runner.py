@@ -15,18 +15,18 @@ from __future__ import annotations
 import sys
 import time
 from pathlib import Path
-from typing import IO, TYPE_CHECKING
+from typing import IO
 
+from selftouch.experiments import sensitivity
 from selftouch.experiments.config import ExperimentConfig
 from selftouch.experiments.lock import results_lock
+from selftouch.experiments.parallel import DaskScheduler, connect, iter_trials
 from selftouch.experiments.recording import TrialRecord
 from selftouch.experiments.results import trial_dir
 from selftouch.experiments.storage import default_results_dir, prepare_study_dir, study_trials
 from selftouch.experiments.storage import write_trial as _write_trial
 from selftouch.experiments.study import StudyConfig
-
-if TYPE_CHECKING:
-    from selftouch.experiments.parallel import DaskScheduler
+from selftouch.rl import require_stable_baselines3
 
 __all__ = ["run_study", "run_experiment", "Progress"]
 
@@ -141,19 +141,13 @@ def run_study(
     staged study (:class:`~selftouch.experiments.sensitivity.SensitivityStudy`) runs its tuning
     stage, then the confirmation stage derived from it.
     """
-    from selftouch.experiments.parallel import connect
-
     rl = sorted({e.strategy for e in study.experiments if e.rl})
     if rl:  # before anything is written
-        from selftouch.rl import require_stable_baselines3
-
         require_stable_baselines3(f"The RL strategies {rl} of study {study.name!r}")
     if isinstance(scheduler, str):
         scheduler = connect(scheduler)
     out = Path(default_results_dir(study) if out is None else out)
     out.mkdir(parents=True, exist_ok=True)
-    from selftouch.experiments import sensitivity
-
     tuning = study if isinstance(study, sensitivity.SensitivityStudy) else None
     while True:
         with results_lock(out):
@@ -186,8 +180,6 @@ def _run_trials(
     progress: bool,
 ) -> None:
     """Run the unfinished or damaged trials of a prepared study directory."""
-    from selftouch.experiments.parallel import iter_trials
-
     states = study_trials(study, out)
     tasks: list[tuple[ExperimentConfig, int]] = []
     redo: list[str] = []
