@@ -1,7 +1,12 @@
 """Experiments: configs, presets, the evaluation protocol, trials, results on disk, parallel runs.
 
-Floors, lowest first: ``results`` (the results format), ``config`` / ``presets``, ``evaluation``,
-``trial`` (one trial in memory), ``storage`` (results directories), ``parallel``, ``runner``.
+Floors, lowest first (no module imports a higher one): ``strategies`` (the strategy registry),
+``variants`` / ``config`` / ``study`` (what an experiment is: fields, names, hash), ``layout`` /
+``reading`` / ``results`` (the results format), ``evaluation``, ``recording`` (what every trial
+records), ``whole_body`` and ``preparation`` (an experiment's body and task tables), the trial kinds
+``goal_babbling`` / ``rl_trial`` (and ``whole_body``'s), ``trial`` (``run_trial``), ``storage``
+(writes results directories), ``parallel`` / ``cluster``, ``runner``; ``presets``, ``sensitivity``,
+``files`` and ``check`` beside them.
 
 See ``docs/experiments.md`` for the command line and ``docs/results-format.md`` for the files.
 """
