@@ -42,6 +42,7 @@ from selftouch.experiments.recording import (
     trial_seed,
 )
 from selftouch.experiments.results import METRICS_COLUMNS
+from selftouch.rl import train
 
 __all__ = ["evaluate_policy", "rl_env_options", "run_rl_trial"]
 
@@ -164,7 +165,6 @@ def run_rl_trial(
 ) -> TrialResult:
     """Run trial ``trial`` of an RL experiment in memory: a pure function of (config, trial)."""
     from selftouch.gym import SelfTouchEnv
-    from selftouch.rl import train
 
     start = time.perf_counter()
     preset = strategies.rl_method(config.strategy)
