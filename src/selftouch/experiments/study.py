@@ -21,6 +21,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from selftouch.experiments.config import ExperimentConfig, _Name
+from selftouch.experiments.variants import config_hash
 from selftouch.validation import (
     Anything,
     ParameterError,
@@ -71,8 +72,6 @@ class StudyConfig:
     @property
     def hash(self) -> str:
         """Stable sha256 (hex) of the study's name and its experiments' hashes."""
-        from selftouch.experiments.variants import config_hash
-
         return config_hash(self)
 
     @property

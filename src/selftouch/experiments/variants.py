@@ -13,17 +13,73 @@ from __future__ import annotations
 
 import hashlib
 import json
-from typing import TYPE_CHECKING, Any
+from collections.abc import Mapping
+from typing import Any, Protocol, runtime_checkable
 
 from selftouch.experiments import strategies
-from selftouch.experiments.config import WHOLE_BODY, ExperimentConfig
 from selftouch.robot.nao import DEFAULT_MOTOR_NOISE
 from selftouch.validation import to_dict
 
-if TYPE_CHECKING:
-    from selftouch.experiments.study import StudyConfig
+__all__ = [
+    "Experiment",
+    "resolve_strategy",
+    "variant_tags",
+    "task_version",
+    "hashed_data",
+    "config_hash",
+]
 
-__all__ = ["resolve_strategy", "variant_tags", "task_version", "hashed_data", "config_hash"]
+#: The pseudo-part of whole-body experiments (``ExperimentConfig.part``).
+_WHOLE_BODY = "whole-body"
+
+
+class Experiment(Protocol):
+    """What the names and the hash read of an experiment config (``ExperimentConfig``)."""
+
+    @property
+    def strategy(self) -> str:
+        """The registered strategy name."""
+
+    @property
+    def overrides(self) -> Mapping[str, Any]:
+        """The strategy overrides that are set (field -> value)."""
+
+    @property
+    def body(self) -> str:
+        """The body (``nao``, ``toy``)."""
+
+    @property
+    def part(self) -> str:
+        """The target part, or ``whole-body``."""
+
+    @property
+    def neck(self) -> bool:
+        """Whole-body: whether the hands command the neck."""
+
+    @property
+    def collisions(self) -> str:
+        """The collision rule."""
+
+    @property
+    def motor_noise(self) -> float:
+        """Std (rad) of the execution noise."""
+
+    @property
+    def start_jitter(self) -> float:
+        """Std (rad) of the start-posture jitter."""
+
+
+@runtime_checkable
+class Study(Protocol):
+    """What a study's hash reads (``StudyConfig``)."""
+
+    @property
+    def name(self) -> str:
+        """The study name."""
+
+    @property
+    def experiments(self) -> tuple[Any, ...]:
+        """Its experiment configs."""
 
 
 def _number(value: float) -> str:
@@ -31,34 +87,31 @@ def _number(value: float) -> str:
     return f"{value:g}".replace("e+", "e")
 
 
-def variant_tags(config: ExperimentConfig) -> list[str]:
+#: Name tags of the strategy overrides, in their fixed order: field -> tag of its value.
+_OVERRIDE_TAGS: tuple[tuple[str, Any], ...] = (
+    ("eps", lambda v: f"eps{_number(v)}"),
+    ("cells", lambda v: "cells" + "x".join(str(c) for c in v)),
+    ("do_trials", lambda v: f"do{v}"),
+    ("do_budget", lambda v: f"budget-{v}"),
+    ("do_x0_noise", lambda v: "x0noise" if v else "x0exact"),
+    ("do_memory", lambda v: f"domem-{v}"),
+    ("bootstrap_until", lambda v: f"boot-{v}"),
+    ("bootstrap_touches", lambda v: f"boot{v}t"),
+    ("bootstrap_moves", lambda v: f"boot{v}m"),
+    ("bootstrap_radius", lambda v: f"boot{_number(v)}rad"),
+)
+
+
+def variant_tags(config: Experiment) -> list[str]:
     """Name tags of the non-default strategy overrides and body options, in a fixed order."""
     tags: list[str] = []
-    if config.inverse_sigma is not None or config.inverse_sigma_unit is not None:
+    overrides = config.overrides
+    if "inverse_sigma" in overrides or "inverse_sigma_unit" in overrides:
         inverse = resolve_strategy(config).inverse
         unit = {"rad": "rad", "range_ratio": "range"}[inverse.sigma_unit]
         tags.append(f"sigma{_number(inverse.sigma)}{unit}")
-    if config.eps is not None:
-        tags.append(f"eps{_number(config.eps)}")
-    if config.cells is not None:
-        tags.append("cells" + "x".join(str(c) for c in config.cells))
-    if config.do_trials is not None:
-        tags.append(f"do{config.do_trials}")
-    if config.do_budget is not None:
-        tags.append(f"budget-{config.do_budget}")
-    if config.do_x0_noise is not None:
-        tags.append("x0noise" if config.do_x0_noise else "x0exact")
-    if config.do_memory is not None:
-        tags.append(f"domem-{config.do_memory}")
-    if config.bootstrap_until is not None:
-        tags.append(f"boot-{config.bootstrap_until}")
-    if config.bootstrap_touches is not None:
-        tags.append(f"boot{config.bootstrap_touches}t")
-    if config.bootstrap_moves is not None:
-        tags.append(f"boot{config.bootstrap_moves}m")
-    if config.bootstrap_radius is not None:
-        tags.append(f"boot{_number(config.bootstrap_radius)}rad")
-    if config.part == WHOLE_BODY and not config.neck:
+    tags += [tag(overrides[name]) for name, tag in _OVERRIDE_TAGS if name in overrides]
+    if config.part == _WHOLE_BODY and not config.neck:
         tags.append("noneck")
     if config.body == "nao" and config.collisions != "hand":
         tags.append(f"collisions-{config.collisions}")
@@ -69,7 +122,7 @@ def variant_tags(config: ExperimentConfig) -> list[str]:
     return tags
 
 
-def resolve_strategy(config: ExperimentConfig) -> Any:
+def resolve_strategy(config: Experiment) -> Any:
     """The experiment's strategy config: the registered preset with the config's overrides applied.
 
     Raises:
@@ -80,7 +133,7 @@ def resolve_strategy(config: ExperimentConfig) -> Any:
 
 def task_version(body: str, part: str = "torso") -> str:
     """The behaviour version of a body's task (saved with results, part of the config hash)."""
-    if body == "toy" and part == WHOLE_BODY:
+    if body == "toy" and part == _WHOLE_BODY:
         from selftouch.simulation.toy_modules import TOY_MODULES_VERSION
 
         return f"toy-modules-{TOY_MODULES_VERSION}"
@@ -88,7 +141,7 @@ def task_version(body: str, part: str = "torso") -> str:
         from selftouch.simulation.toy import TOY_VERSION
 
         return f"toy-{TOY_VERSION}"
-    if part == WHOLE_BODY:
+    if part == _WHOLE_BODY:
         from selftouch.simulation.whole_body import WHOLE_BODY_VERSION
 
         return WHOLE_BODY_VERSION
@@ -97,7 +150,7 @@ def task_version(body: str, part: str = "torso") -> str:
     return TASK_VERSION
 
 
-def hashed_data(config: ExperimentConfig) -> dict[str, Any]:
+def hashed_data(config: Experiment) -> dict[str, Any]:
     """Everything that changes a result: the config, the resolved strategy, the task version."""
     return {
         "config": to_dict(config),
@@ -111,13 +164,12 @@ def _digest(data: Any) -> str:
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
-def config_hash(config: ExperimentConfig | StudyConfig) -> str:
+def config_hash(config: Experiment | Study) -> str:
     """Stable sha256 (hex) of everything that changes a result (see :func:`hashed_data`).
 
     A study's hash covers its name and its experiments' hashes.
     """
-    if not isinstance(config, ExperimentConfig):
-        return _digest(
-            {"name": config.name, "experiments": [config_hash(e) for e in config.experiments]}
-        )
+    if isinstance(config, Study):
+        experiments = [config_hash(e) for e in config.experiments]
+        return _digest({"name": config.name, "experiments": experiments})
     return _digest(hashed_data(config))
