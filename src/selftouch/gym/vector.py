@@ -7,7 +7,8 @@ from typing import Any
 from gymnasium.vector import AutoresetMode, SyncVectorEnv
 
 from selftouch.gym.env import SelfTouchEnv
-from selftouch.simulation.task import make_nao_task
+from selftouch.gym.options import build_task_spec
+from selftouch.simulation.task import SelfTouchTask
 
 __all__ = ["SelfTouchVectorEnv"]
 
@@ -44,17 +45,12 @@ class SelfTouchVectorEnv(SyncVectorEnv):
         if max_episode_steps is not None and kwargs.get("action", "delta") == "delta":
             kwargs.setdefault("max_steps", max_episode_steps)
         SelfTouchEnv(**kwargs).close()  # validate the options (clear errors) before building
-        task_kwargs: dict[str, Any] = {
-            **(kwargs.get("task_options") or {}),
-            **{k: kwargs[k] for k in ("hand", "part", "resolution") if k in kwargs},
-        }
-        if kwargs.get("mode") is not None:
-            task_kwargs["mode"] = kwargs["mode"]
-        self.task = make_nao_task(**task_kwargs)
+        spec = build_task_spec(kwargs)
+        self.task = SelfTouchTask.from_spec(spec)
         env_kwargs = {
             k: v
             for k, v in kwargs.items()
-            if k not in ("hand", "part", "resolution", "mode", "task_options")
+            if k not in ("hand", "part", "resolution", "mode", "task_options", "task_spec")
         }
         super().__init__(
             [lambda: SelfTouchEnv(task=self.task, **env_kwargs) for _ in range(num_envs)],
