@@ -186,7 +186,7 @@ def test_whole_body_config_holds_a_whole_body_task():
     with pytest.raises(ParameterError, match="The 'part' parameter of WholeBodyConfig must be"):
         WholeBodyConfig(part="torso")
     exp = ExperimentConfig(body="toy", part="whole-body", strategy="amb-dgb", motor_noise=0)
-    assert exp.whole_body_config().task is exp.task
+    assert WholeBodyConfig.of(exp).task is exp.task
 
 
 def test_the_gym_env_and_the_body_are_built_from_a_spec():

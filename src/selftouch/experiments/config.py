@@ -20,6 +20,7 @@ from typing import Any, Literal
 
 from selftouch.experiments import strategies
 from selftouch.experiments.strategies import STRATEGY_OVERRIDES
+from selftouch.experiments.variants import config_hash, resolve_strategy, variant_tags
 from selftouch.simulation.spec import (
     RESOLUTIONS,
     WHOLE_BODY,
@@ -365,8 +366,6 @@ class ExperimentConfig:
                 f"{self.n_iterations} (at most {MAX_CHECKPOINTS} evaluation checkpoints). Got "
                 f"{self.eval_every!r} instead ({checkpoints} checkpoints)."
             )
-        from selftouch.experiments.variants import resolve_strategy
-
         resolve_strategy(self)  # raises if an override does not apply to the strategy
 
     def _check_rl(self) -> None:
@@ -403,8 +402,6 @@ class ExperimentConfig:
     @property
     def strategy_config(self) -> Any:
         """The fully resolved :class:`~selftouch.exploration.StrategyConfig` (overrides applied)."""
-        from selftouch.experiments.variants import resolve_strategy
-
         return resolve_strategy(self)
 
     @property
@@ -417,18 +414,9 @@ class ExperimentConfig:
         """Whether this is a whole-body (modular) experiment."""
         return self.task.whole_body
 
-    def whole_body_config(self) -> Any:
-        """The :class:`~selftouch.experiments.whole_body.WholeBodyConfig` of a whole-body experiment."""
-        from selftouch.experiments.whole_body import WholeBodyConfig
-
-        names = ("strategy", "n_trials", "n_iterations", "eval_every", "eval_repeats", "seed")
-        return WholeBodyConfig(task=self.task, **{name: getattr(self, name) for name in names})
-
     @property
     def variant(self) -> str:
         """What differs from the strategy preset and the default body, e.g. ``@sigma0.05rad``."""
-        from selftouch.experiments.variants import variant_tags
-
         return "".join(f"@{tag}" for tag in variant_tags(self))
 
     @property
@@ -436,8 +424,6 @@ class ExperimentConfig:
         """The experiment name used for its results directory (label, or task, strategy, variant)."""
         if self.label is not None:
             return self.label
-        from selftouch.experiments.variants import variant_tags
-
         return _joined_name(f"{self.task_name}__{self.strategy}", variant_tags(self))
 
     @property
@@ -460,6 +446,4 @@ class ExperimentConfig:
     @property
     def hash(self) -> str:
         """Stable sha256 (hex) of everything that changes a result (``variants.config_hash``)."""
-        from selftouch.experiments.variants import config_hash
-
         return config_hash(self)

@@ -147,6 +147,12 @@ class WholeBodyConfig:
                 f"({self.n_iterations}). Got {self.eval_every!r} instead."
             )
 
+    @classmethod
+    def of(cls, experiment: ExperimentConfig) -> WholeBodyConfig:
+        """The whole-body config of a whole-body experiment (its task, strategy, budget, seed)."""
+        names = ("strategy", "n_trials", "n_iterations", "eval_every", "eval_repeats", "seed")
+        return cls(task=experiment.task, **{name: getattr(experiment, name) for name in names})
+
     @property
     def checkpoints(self) -> tuple[int, ...]:
         """Iterations after which the agent is evaluated: every ``eval_every``, and the last one."""
@@ -448,7 +454,7 @@ def run_whole_body_experiment(
     config: ExperimentConfig, trial: int, *, progress: ProgressFn | None = None
 ) -> WholeBodyTrialResult:
     """Run trial ``trial`` of a whole-body experiment (:func:`run_whole_body_trial` on its config)."""
-    result = run_whole_body_trial(config.whole_body_config(), trial, progress=progress)
+    result = run_whole_body_trial(WholeBodyConfig.of(config), trial, progress=progress)
     return WholeBodyTrialResult(config=config, trial=trial, modules=result)
 
 
