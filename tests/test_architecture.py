@@ -34,38 +34,6 @@ LAYERS: tuple[frozenset[str], ...] = tuple(
     )
 )
 
-# --- Allow-lists, to be emptied by the lead at merge ------------------------------------------
-# experiments/ and gym/env.py are being restructured on another branch (issue 17) at the same
-# time, and so is plots/load.py; what they still hold over the limits is listed here so that
-# everything else is checked for real. A test below fails when an entry is no longer needed.
-ALLOWED_LONG_MODULES = frozenset(
-    {
-        "selftouch.experiments.results",
-        "selftouch.experiments.parallel",
-    }
-)
-ALLOWED_LONG_FUNCTIONS = frozenset(
-    {
-        "selftouch.experiments.whole_body.run_whole_body_trial",
-        "selftouch.experiments.trial.run_trial",
-        "selftouch.experiments.rl_trial.run_rl_trial",
-        "selftouch.experiments.variants.resolve_strategy",
-        "selftouch.plots.load.load_results",
-    }
-)
-#: Modules allowed in a circle, only with each other.
-ALLOWED_CIRCLE = frozenset(
-    {
-        "selftouch.experiments.config",
-        "selftouch.experiments.rl_trial",
-        "selftouch.experiments.study",
-        "selftouch.experiments.trial",
-        "selftouch.experiments.variants",
-        "selftouch.experiments.whole_body",
-    }
-)
-# -----------------------------------------------------------------------------------------------
-
 
 def _modules() -> dict[str, Path]:
     """Dotted module name -> file, for every module of the package."""
@@ -213,7 +181,7 @@ def test_the_graph_sees_function_level_imports():
 
 
 def test_no_import_circle_between_modules():
-    circles = [c for c in _circles(GRAPH) if not c <= ALLOWED_CIRCLE]
+    circles = _circles(GRAPH)
     assert circles == [], f"import circles: {[sorted(c) for c in circles]}"
 
 
@@ -236,20 +204,10 @@ def test_every_import_goes_down_the_layers():
 
 
 def test_no_module_over_500_lines():
-    long = {n: lines for n, lines in _long_modules().items() if n not in ALLOWED_LONG_MODULES}
+    long = _long_modules()
     assert long == {}, f"modules over {MAX_MODULE_LINES} lines: {long}"
 
 
 def test_no_function_over_80_lines():
-    long = {n: lines for n, lines in _long_functions().items() if n not in ALLOWED_LONG_FUNCTIONS}
+    long = _long_functions()
     assert long == {}, f"functions over {MAX_FUNCTION_LINES} lines: {long}"
-
-
-def test_the_allow_lists_hold_only_what_is_still_needed():
-    in_circles = set().union(*_circles(GRAPH)) if _circles(GRAPH) else set()
-    stale = (
-        (ALLOWED_LONG_MODULES - set(_long_modules()))
-        | (ALLOWED_LONG_FUNCTIONS - set(_long_functions()))
-        | (ALLOWED_CIRCLE - in_circles)
-    )
-    assert stale == set(), f"remove from the allow-lists of tests/test_architecture.py: {stale}"

@@ -18,6 +18,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, Literal
 
+from selftouch.experiments import strategies
+from selftouch.experiments.strategies import STRATEGY_OVERRIDES
+from selftouch.experiments.variants import config_hash, resolve_strategy, variant_tags
 from selftouch.simulation.spec import (
     RESOLUTIONS,
     WHOLE_BODY,
@@ -62,22 +65,6 @@ MAX_ITERATIONS = 10_000_000
 MAX_CHECKPOINTS = 10_000
 #: About how many bytes a trial keeps per iteration (goals, per-step counts, database rows).
 BYTES_PER_ITERATION = 120
-#: Fields that change the strategy's parameters (None: the preset's value).
-STRATEGY_OVERRIDES = (
-    "inverse_sigma",
-    "inverse_sigma_unit",
-    "eps",
-    "cells",
-    "do_trials",
-    "do_budget",
-    "do_x0_noise",
-    "do_memory",
-    "bootstrap_until",
-    "bootstrap_touches",
-    "bootstrap_moves",
-    "bootstrap_radius",
-)
-
 #: The strategies compared in the paper (Gama et al. 2020), by their registered names.
 PAPER_STRATEGIES = ("rmb", "rgb", "dgb-15x15", "dgb-32x32", "rgb-do", "dgb-do")
 
@@ -155,29 +142,9 @@ class _Cells(Constraint):
         return "None or a tuple of 1 to 8 ints, each in the range [1, 4096]"
 
 
-def _strategy_names() -> tuple[str, ...]:
-    """The registered strategy names of the exploration library."""
-    from selftouch.exploration import strategy_names
-
-    return tuple(strategy_names())
-
-
-def _modular_names() -> tuple[str, ...]:
-    """The registered modular (whole-body) strategy names."""
-    from selftouch.exploration.modular_configs import modular_strategy_names
-
-    return tuple(modular_strategy_names())
-
-
-def _rl_names() -> tuple[str, ...]:
-    """The deep-RL presets (``selftouch.rl``), usable as strategies of single-part experiments."""
-    from selftouch.rl.methods import method_names
-
-    return tuple(method_names())
-
-
 def _all_strategy_names() -> tuple[str, ...]:
-    return _strategy_names() + _modular_names() + _rl_names()
+    """Every registered strategy name (``experiments.strategies``)."""
+    return strategies.names()
 
 
 @dataclass(frozen=True, kw_only=True, init=False)
@@ -369,10 +336,10 @@ class ExperimentConfig:
             value = getattr(self, f.name)
             if isinstance(constraint, Interval) and constraint.kind is float and value is not None:
                 object.__setattr__(self, f.name, float(value))
-        modular = self.strategy in _modular_names()
+        modular = strategies.get(self.strategy).kind == "modular"
         if (self.task.part == WHOLE_BODY) != modular:
-            single = _strategy_names() + _rl_names()
-            allowed = list(_modular_names() if self.task.part == WHOLE_BODY else single)
+            single = strategies.names("single-part") + strategies.names("rl")
+            allowed = list(strategies.names("modular") if self.task.part == WHOLE_BODY else single)
             raise ParameterError(
                 f"The 'strategy' parameter of ExperimentConfig must be one of {allowed} for part "
                 f"{self.task.part!r}. Got {self.strategy!r} instead."
@@ -399,8 +366,6 @@ class ExperimentConfig:
                 f"{self.n_iterations} (at most {MAX_CHECKPOINTS} evaluation checkpoints). Got "
                 f"{self.eval_every!r} instead ({checkpoints} checkpoints)."
             )
-        from selftouch.experiments.variants import resolve_strategy
-
         resolve_strategy(self)  # raises if an override does not apply to the strategy
 
     def _check_rl(self) -> None:
@@ -427,7 +392,7 @@ class ExperimentConfig:
     @property
     def rl(self) -> bool:
         """Whether the strategy is a deep-RL preset (``selftouch.rl``: trained, not explored)."""
-        return self.strategy in _rl_names()
+        return strategies.get(self.strategy).kind == "rl"
 
     @property
     def overrides(self) -> dict[str, Any]:
@@ -437,8 +402,6 @@ class ExperimentConfig:
     @property
     def strategy_config(self) -> Any:
         """The fully resolved :class:`~selftouch.exploration.StrategyConfig` (overrides applied)."""
-        from selftouch.experiments.variants import resolve_strategy
-
         return resolve_strategy(self)
 
     @property
@@ -451,18 +414,9 @@ class ExperimentConfig:
         """Whether this is a whole-body (modular) experiment."""
         return self.task.whole_body
 
-    def whole_body_config(self) -> Any:
-        """The :class:`~selftouch.experiments.whole_body.WholeBodyConfig` of a whole-body experiment."""
-        from selftouch.experiments.whole_body import WholeBodyConfig
-
-        names = ("strategy", "n_trials", "n_iterations", "eval_every", "eval_repeats", "seed")
-        return WholeBodyConfig(task=self.task, **{name: getattr(self, name) for name in names})
-
     @property
     def variant(self) -> str:
         """What differs from the strategy preset and the default body, e.g. ``@sigma0.05rad``."""
-        from selftouch.experiments.variants import variant_tags
-
         return "".join(f"@{tag}" for tag in variant_tags(self))
 
     @property
@@ -470,8 +424,6 @@ class ExperimentConfig:
         """The experiment name used for its results directory (label, or task, strategy, variant)."""
         if self.label is not None:
             return self.label
-        from selftouch.experiments.variants import variant_tags
-
         return _joined_name(f"{self.task_name}__{self.strategy}", variant_tags(self))
 
     @property
@@ -494,6 +446,4 @@ class ExperimentConfig:
     @property
     def hash(self) -> str:
         """Stable sha256 (hex) of everything that changes a result (``variants.config_hash``)."""
-        from selftouch.experiments.variants import config_hash
-
         return config_hash(self)

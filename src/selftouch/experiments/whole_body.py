@@ -20,16 +20,32 @@ module are in the choices table (one row per iteration). Module names are ``<han
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
+from selftouch.experiments import strategies
+from selftouch.experiments.config import ExperimentConfig
 from selftouch.experiments.evaluation import evaluate
+from selftouch.experiments.recording import (
+    CountingEnvironment,
+    ProgressBatch,
+    ProgressFn,
+    tests_frame,
+    trial_facts,
+)
+from selftouch.experiments.results import (
+    METRICS_COLUMNS,
+    MODULE_TESTS_COLUMNS,
+    MODULES_COLUMNS,
+    TESTS_COLUMNS,
+    csv_bytes,
+    npz_bytes,
+)
 from selftouch.experiments.results import MODULE_TAXELS_COLUMNS as MODULE_TAXELS_FILE_COLUMNS
-from selftouch.experiments.results import MODULE_TESTS_COLUMNS, MODULES_COLUMNS
+from selftouch.exploration.modular import ModularAgent, ModuleEnvironment
 from selftouch.simulation.factory import make_task
 from selftouch.simulation.spec import WHOLE_BODY, Body, Collisions, Mode, Resolution, TaskSpec
 from selftouch.validation import (
@@ -51,9 +67,11 @@ __all__ = [
     "whole_body_seed",
     "make_modular_environment",
     "run_whole_body_trial",
+    "WholeBodyTrialResult",
+    "run_whole_body_experiment",
+    "whole_body_totals",
 ]
 
-ProgressFn = Callable[[int], None]
 
 #: Columns of the per-module metrics (``modules.csv``): ``module``, then ``METRICS_COLUMNS``.
 MODULE_METRICS_COLUMNS: tuple[str, ...] = MODULES_COLUMNS
@@ -62,9 +80,7 @@ MODULE_TAXELS_COLUMNS: tuple[str, ...] = MODULE_TAXELS_FILE_COLUMNS
 
 
 def _strategies() -> tuple[str, ...]:
-    from selftouch.exploration.modular_configs import modular_strategy_names
-
-    return modular_strategy_names()
+    return strategies.names("modular")
 
 
 @dataclass(frozen=True, kw_only=True, init=False)
@@ -131,6 +147,12 @@ class WholeBodyConfig:
                 f"({self.n_iterations}). Got {self.eval_every!r} instead."
             )
 
+    @classmethod
+    def of(cls, experiment: ExperimentConfig) -> WholeBodyConfig:
+        """The whole-body config of a whole-body experiment (its task, strategy, budget, seed)."""
+        names = ("strategy", "n_trials", "n_iterations", "eval_every", "eval_repeats", "seed")
+        return cls(task=experiment.task, **{name: getattr(experiment, name) for name in names})
+
     @property
     def checkpoints(self) -> tuple[int, ...]:
         """Iterations after which the agent is evaluated: every ``eval_every``, and the last one."""
@@ -193,149 +215,167 @@ def run_whole_body_trial(
     config: WholeBodyConfig, trial: int, *, progress: ProgressFn | None = None
 ) -> WholeBodyResult:
     """Run trial ``trial`` of ``config`` in memory: a pure function of (config, trial)."""
-    from selftouch.experiments.trial import CountingEnvironment, tests_frame, trial_facts
-    from selftouch.exploration.modular import ModularAgent, ModuleEnvironment
-    from selftouch.exploration.modular_configs import get_modular_strategy
-
     start = time.perf_counter()
     agent_seed, env_seed, eval_seed = whole_body_seed(config, trial).spawn(3)
     env = make_modular_environment(config, rng=np.random.default_rng(env_seed))
-    strategy = get_modular_strategy(config.strategy)
+    strategy = strategies.modular(config.strategy)
     agent = ModularAgent(
         env, strategy, rng=np.random.default_rng(agent_seed), n_iterations=config.n_iterations
     )
     eval_rng = np.random.default_rng(eval_seed)
     eval_body = env.with_rng(eval_rng)
-    modules = agent.modules
-    views = [CountingEnvironment(ModuleEnvironment(eval_body, m)) for m in modules]
-    parts = sorted({m.part for m in modules}, key=[m.part for m in modules].index)
-
-    n = config.n_iterations
-    chosen = np.zeros(n, dtype=np.int64)
-    phase = np.zeros(n, dtype=bool)
-    goals = np.full((n, 2), np.nan)
-    progresses = np.full(n, np.nan)
-    touched = np.full((n, len(parts)), -1, dtype=np.int64)
-    interests = np.zeros((n, len(modules)))
-    counts = np.zeros(len(modules), dtype=np.int64)
-    interval = np.zeros(len(modules), dtype=np.int64)
-    cumulative = np.zeros(len(modules), dtype=np.int64)
-    own = [[k for k, o in enumerate(modules) if o.hand == m.hand] for m in modules]
-    part_index = {p: j for j, p in enumerate(parts)}
+    log = _Log(agent, config.n_iterations)
+    views = [CountingEnvironment(ModuleEnvironment(eval_body, m)) for m in log.modules]
     checkpoints = set(config.checkpoints)
-    rows: list[dict[str, Any]] = []
-    tests: list[pd.DataFrame] = []
-    maps: dict[str, tuple[list[int], list[np.ndarray]]] = {}
-    eval_seconds = 0.0
-    pending = 0
-
-    for i in range(n):
-        record = agent.step()
-        k = record.module
-        chosen[i] = k
-        counts[k] += 1
-        phase[i] = record.phase == "explore"
-        if record.goal is not None:
-            goals[i] = record.goal[:2]
-        if record.progress is not None:
-            progresses[i] = record.progress
-        for part, touch in record.touches.items():
-            touched[i, part_index[part]] = touch.taxel
-            for j in own[k]:
-                if modules[j].part == part:
-                    interval[j] += 1
-                    cumulative[j] += 1
-        interests[i] = agent.interests()
-        iteration = i + 1
-        if iteration in checkpoints:
-            t0 = time.perf_counter()
-            for j, module in enumerate(modules):
-                view = views[j]
-                checkpoint = evaluate(
-                    agent.learner(j),
-                    view,
-                    iteration=iteration,
-                    movements=int(agent.movements),
-                    touches=int(interval[j]),
-                    cumulative_touches=int(cumulative[j]),
-                    grid_size=0,
-                    grid_tries=1,
-                    grid_retry_sigma=0.0,
-                    rng=eval_rng,
-                    repeats=config.eval_repeats,
-                )
-                rows.append({"module": module.name, **checkpoint.row()})
-                frame = tests_frame(iteration, checkpoint.test, view.observation_space.taxels)
-                tests.append(frame.assign(module=module.name)[list(MODULE_TESTS_COLUMNS)])
-                imap = agent.interest_model(j).interest_map()
-                if imap is not None:
-                    its, ms = maps.setdefault(module.name, ([], []))
-                    its.append(iteration)
-                    ms.append(np.asarray(imap, dtype=np.float64))
-            interval[:] = 0
-            eval_seconds += time.perf_counter() - t0
-        pending += 1
-        if progress is not None and (pending >= 10 or iteration == n):
-            progress(pending)
-            pending = 0
-
-    names = [m.name for m in modules]
-    choices = pd.DataFrame(
-        {
-            "iteration": np.arange(1, n + 1, dtype=np.int64),
-            "module": np.array(names, dtype=object)[chosen],
-            "phase": np.where(phase, "explore", "bootstrap"),
-            "goal_u": goals[:, 0],
-            "goal_v": goals[:, 1],
-            "progress": progresses,
-            **{f"touch_{p}": touched[:, j] for j, p in enumerate(parts)},
-            **{f"interest_{name}": interests[:, j] for j, name in enumerate(names)},
-        }
-    )
-    datasets = {}
-    for j, module in enumerate(modules):
-        database = agent.database(j)
-        arrays = database.to_arrays()
-        datasets[module.name] = {
-            "q": arrays["q"].reshape(-1, database.motor_dim),
-            "x": arrays["x"].reshape(-1, database.obs_dim),
-            "taxel": arrays["taxel"].reshape(-1),
-        }
-    interest = {
-        name: {
-            "iterations": np.asarray(its, dtype=np.int64),
-            "maps": np.stack(ms),
-            "low": np.asarray(env.observation_space(modules[names.index(name)]).low),
-            "high": np.asarray(env.observation_space(modules[names.index(name)]).high),
-        }
-        for name, (its, ms) in maps.items()
-    }
+    batch = ProgressBatch(progress, config.n_iterations)
+    for i in range(config.n_iterations):
+        log.step(i, agent.step())
+        if i + 1 in checkpoints:
+            log.checkpoint(i + 1, views, eval_rng, config.eval_repeats)
+        batch.step(i + 1)
+    modules = log.modules
     info = {
         **trial_facts(
             start=start,
-            eval_seconds=eval_seconds,
+            eval_seconds=log.eval_seconds,
             movements=int(agent.movements),
             eval_movements=int(sum(v.movements for v in views)),
             env=env,
         ),
-        "touches": {m.name: int(c) for m, c in zip(modules, cumulative, strict=True)},
-        "chosen": {m.name: int(c) for m, c in zip(modules, counts, strict=True)},
-        "modules": names,
+        "touches": {m.name: int(c) for m, c in zip(modules, log.cumulative, strict=True)},
+        "chosen": {m.name: int(c) for m, c in zip(modules, log.counts, strict=True)},
+        "modules": [m.name for m in modules],
         "strategy": strategy.name,
     }
     return WholeBodyResult(
         config=config,
         trial=trial,
-        metrics=pd.DataFrame(rows, columns=list(MODULE_METRICS_COLUMNS)),
-        tests=pd.concat(tests, ignore_index=True)
-        if tests
+        metrics=pd.DataFrame(log.rows, columns=list(MODULE_METRICS_COLUMNS)),
+        tests=pd.concat(log.tests, ignore_index=True)
+        if log.tests
         else pd.DataFrame(columns=list(MODULE_TESTS_COLUMNS)),
-        choices=choices,
-        datasets=datasets,
-        interest=interest,
+        choices=log.choices(),
+        datasets=log.datasets(),
+        interest=log.interest(env),
         taxels=module_taxels(env, modules),
         info=info,
     )
+
+
+class _Log:
+    """What a whole-body trial records as it goes: every iteration's choice, every evaluation."""
+
+    def __init__(self, agent: Any, n: int) -> None:
+        self.agent = agent
+        modules = self.modules = agent.modules
+        self.parts = sorted({m.part for m in modules}, key=[m.part for m in modules].index)
+        self.chosen = np.zeros(n, dtype=np.int64)
+        self.phase = np.zeros(n, dtype=bool)
+        self.goals = np.full((n, 2), np.nan)
+        self.progresses = np.full(n, np.nan)
+        self.touched = np.full((n, len(self.parts)), -1, dtype=np.int64)
+        self.interests = np.zeros((n, len(modules)))
+        self.counts = np.zeros(len(modules), dtype=np.int64)
+        self.interval = np.zeros(len(modules), dtype=np.int64)
+        self.cumulative = np.zeros(len(modules), dtype=np.int64)
+        self.own = [[k for k, o in enumerate(modules) if o.hand == m.hand] for m in modules]
+        self.part_index = {p: j for j, p in enumerate(self.parts)}
+        self.rows: list[dict[str, Any]] = []
+        self.tests: list[pd.DataFrame] = []
+        self.maps: dict[str, tuple[list[int], list[np.ndarray]]] = {}
+        self.eval_seconds = 0.0
+
+    def step(self, i: int, record: Any) -> None:
+        """Iteration ``i`` (0-based) done: its module, phase, goal, progress and touches."""
+        k = record.module
+        self.chosen[i] = k
+        self.counts[k] += 1
+        self.phase[i] = record.phase == "explore"
+        if record.goal is not None:
+            self.goals[i] = record.goal[:2]
+        if record.progress is not None:
+            self.progresses[i] = record.progress
+        for part, touch in record.touches.items():
+            self.touched[i, self.part_index[part]] = touch.taxel
+            for j in self.own[k]:
+                if self.modules[j].part == part:
+                    self.interval[j] += 1
+                    self.cumulative[j] += 1
+        self.interests[i] = self.agent.interests()
+
+    def checkpoint(
+        self, iteration: int, views: list[Any], rng: np.random.Generator, repeats: int
+    ) -> None:
+        """Evaluate every module after ``iteration`` iterations; keep its interest map."""
+        agent = self.agent
+        t0 = time.perf_counter()
+        for j, module in enumerate(self.modules):
+            view = views[j]
+            checkpoint = evaluate(
+                agent.learner(j),
+                view,
+                iteration=iteration,
+                movements=int(agent.movements),
+                touches=int(self.interval[j]),
+                cumulative_touches=int(self.cumulative[j]),
+                grid_size=0,
+                grid_tries=1,
+                grid_retry_sigma=0.0,
+                rng=rng,
+                repeats=repeats,
+            )
+            self.rows.append({"module": module.name, **checkpoint.row()})
+            frame = tests_frame(iteration, checkpoint.test, view.observation_space.taxels)
+            self.tests.append(frame.assign(module=module.name)[list(MODULE_TESTS_COLUMNS)])
+            imap = agent.interest_model(j).interest_map()
+            if imap is not None:
+                its, ms = self.maps.setdefault(module.name, ([], []))
+                its.append(iteration)
+                ms.append(np.asarray(imap, dtype=np.float64))
+        self.interval[:] = 0
+        self.eval_seconds += time.perf_counter() - t0
+
+    def choices(self) -> pd.DataFrame:
+        """The choices table: one row per iteration."""
+        names = [m.name for m in self.modules]
+        return pd.DataFrame(
+            {
+                "iteration": np.arange(1, len(self.chosen) + 1, dtype=np.int64),
+                "module": np.array(names, dtype=object)[self.chosen],
+                "phase": np.where(self.phase, "explore", "bootstrap"),
+                "goal_u": self.goals[:, 0],
+                "goal_v": self.goals[:, 1],
+                "progress": self.progresses,
+                **{f"touch_{p}": self.touched[:, j] for j, p in enumerate(self.parts)},
+                **{f"interest_{name}": self.interests[:, j] for j, name in enumerate(names)},
+            }
+        )
+
+    def datasets(self) -> dict[str, dict[str, np.ndarray]]:
+        """Per module, the shared memory of its hand and part."""
+        datasets = {}
+        for j, module in enumerate(self.modules):
+            database = self.agent.database(j)
+            arrays = database.to_arrays()
+            datasets[module.name] = {
+                "q": arrays["q"].reshape(-1, database.motor_dim),
+                "x": arrays["x"].reshape(-1, database.obs_dim),
+                "taxel": arrays["taxel"].reshape(-1),
+            }
+        return datasets
+
+    def interest(self, env: Any) -> dict[str, dict[str, np.ndarray]]:
+        """Per module with a grid interest model, its maps at every checkpoint."""
+        names = [m.name for m in self.modules]
+        return {
+            name: {
+                "iterations": np.asarray(its, dtype=np.int64),
+                "maps": np.stack(ms),
+                "low": np.asarray(env.observation_space(self.modules[names.index(name)]).low),
+                "high": np.asarray(env.observation_space(self.modules[names.index(name)]).high),
+            }
+            for name, (its, ms) in self.maps.items()
+        }
 
 
 def module_taxels(env: Any, modules: Any) -> pd.DataFrame:
@@ -357,3 +397,104 @@ def module_taxels(env: Any, modules: Any) -> pd.DataFrame:
             )
         )
     return pd.concat(frames, ignore_index=True)[list(MODULE_TAXELS_COLUMNS)]
+
+
+@dataclass(frozen=True, eq=False)
+class WholeBodyTrialResult:
+    """A whole-body trial of an experiment: its modules (:class:`WholeBodyResult`) and its files.
+
+    Its files are the modules' tables (``modules.csv``, ``module_tests.csv``, ``choices.csv``) and,
+    for the readers of single-part files, ``metrics.csv`` with every module's targets together
+    (:func:`whole_body_totals`), an empty ``tests.csv`` and ``dataset.npz`` with every module's
+    memory one after the other (``module``: its index).
+
+    Args:
+        config: the experiment config; trial: the trial index; modules: the modules' result.
+    """
+
+    config: ExperimentConfig
+    trial: int
+    modules: WholeBodyResult
+
+    @property
+    def info(self) -> dict[str, Any]:
+        """Trial facts for ``meta.json``: touches and memory summed over the modules."""
+        info = dict(self.modules.info)
+        info["touches"] = int(sum(info["touches"].values()))
+        info["database_size"] = sum(len(d["taxel"]) for d in self.modules.datasets.values())
+        return info
+
+    def dataset(self) -> dict[str, np.ndarray]:
+        """``dataset.npz``: every module's memory in turn, the goal and touches of every step."""
+        datasets, choices = self.modules.datasets, self.modules.choices
+        names = list(datasets)
+        return {
+            "q": np.concatenate([datasets[m]["q"] for m in names]),
+            "x": np.concatenate([datasets[m]["x"] for m in names]),
+            "taxel": np.concatenate([datasets[m]["taxel"] for m in names]).astype(np.int64),
+            "module": np.concatenate(
+                [np.full(len(datasets[m]["taxel"]), i, dtype=np.int64) for i, m in enumerate(names)]
+            ),
+            "goals": choices[["goal_u", "goal_v"]].to_numpy(dtype=np.float64),
+            "step_touches": (choices.filter(like="touch_") >= 0).sum(axis=1).to_numpy(np.int64),
+            "step_movements": np.ones(len(choices), dtype=np.int64),
+        }
+
+    def files(self) -> dict[str, bytes]:
+        """The trial's data files by ``results.TRIAL_FILES`` role (all but config and meta)."""
+        return {
+            "metrics": csv_bytes(whole_body_totals(self.modules.metrics)),
+            "tests": csv_bytes(pd.DataFrame(columns=list(TESTS_COLUMNS))),
+            "dataset": npz_bytes(self.dataset()),
+            **{role: csv_bytes(table) for role, table in self.modules.tables.items()},
+        }
+
+
+def run_whole_body_experiment(
+    config: ExperimentConfig, trial: int, *, progress: ProgressFn | None = None
+) -> WholeBodyTrialResult:
+    """Run trial ``trial`` of a whole-body experiment (:func:`run_whole_body_trial` on its config)."""
+    result = run_whole_body_trial(WholeBodyConfig.of(config), trial, progress=progress)
+    return WholeBodyTrialResult(config=config, trial=trial, modules=result)
+
+
+def whole_body_totals(modules: pd.DataFrame) -> pd.DataFrame:
+    """``metrics.csv`` of a whole-body trial: per checkpoint, every module's targets together.
+
+    Counts are summed; rates and errors are averaged over what they are rates of (MRE over the
+    reached targets, the error of all tries over the touching tries, rates over all tries).
+    """
+    rows = []
+    for iteration, group in modules.groupby("iteration", sort=True):
+        reached = group["n_targets"] - group["unreached"]
+        tries = group["n_targets"] * group["eval_repeats"]
+        touching = group["touch_rate"] * tries
+
+        def weighted(column: str, weights: pd.Series, group: pd.DataFrame = group) -> float:
+            values = group[column].to_numpy(dtype=np.float64)
+            w = weights.to_numpy(dtype=np.float64)
+            keep = np.isfinite(values) & (w > 0)
+            return float(np.average(values[keep], weights=w[keep])) if keep.any() else np.nan
+
+        rows.append(
+            {
+                "iteration": int(iteration),
+                "movements": int(group["movements"].max()),
+                "touches": int(group["touches"].sum()),
+                "cumulative_touches": int(group["cumulative_touches"].sum()),
+                "mre_cm": weighted("mre_cm", reached),
+                "mre_all_cm": weighted("mre_all_cm", touching),
+                "reached_exact": int(group["reached_exact"].sum()),
+                "reached_error": int(group["reached_error"].sum()),
+                "unreached": int(group["unreached"].sum()),
+                "n_targets": int(group["n_targets"].sum()),
+                "eval_repeats": int(group["eval_repeats"].max()),
+                "exact_rate": weighted("exact_rate", tries),
+                "touch_rate": weighted("touch_rate", tries),
+                "coverage_error_cm": weighted("coverage_error_cm", group["n_targets"]),
+                "grid_mre_cm": np.nan,
+                "grid_unreached": -1,
+                "database_size": int(group["database_size"].sum()),
+            }
+        )
+    return pd.DataFrame(rows, columns=list(METRICS_COLUMNS))
