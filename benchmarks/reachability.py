@@ -1,6 +1,6 @@
 """Which taxels the acting hand can touch: regenerates the shipped reachability table.
 
-Usage: python benchmarks/reachability.py [--movements 3000] [--directed 2000] [--block 500]
+Usage: python benchmarks/reachability.py [--movements 5000] [--directed 10000] [--block 500]
        [--seed 0] [--collisions hand all] [--parts torso-low ...] [--reuse-static] [--out FILE]
        [--from-table]
 
@@ -115,11 +115,11 @@ def summary(entry: dict[str, Any]) -> dict[str, Any]:
 def main() -> None:
     """Regenerate (or read) the table and print it with the JSON line."""
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--movements", type=int, default=3000)
+    parser.add_argument("--movements", type=int, default=5000)
     parser.add_argument("--block", type=int, default=500)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--collisions", nargs="+", choices=("hand", "all"), default=["hand", "all"])
-    parser.add_argument("--directed", type=int, default=2000)
+    parser.add_argument("--directed", type=int, default=10000)
     parser.add_argument("--parts", nargs="+", default=[f"{p}-{r}" for p, r in SETTINGS])
     parser.add_argument(
         "--reuse-static",
