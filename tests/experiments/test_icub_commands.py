@@ -154,7 +154,10 @@ def test_run_writes_icub_results_and_figures(icub_results):
     with (directory / "taxels.csv").open() as handle:
         taxels = list(csv.DictReader(handle))
     assert len(taxels) == 240 and sum(r["is_test"] == "True" for r in taxels) == 24
-    assert {r["reachable"] for r in taxels} <= {"True", "False", ""}
+    from selftouch.simulation.icub_reachability import icub_table_reachable
+
+    table = icub_table_reachable("forearm", space["env_version"])
+    assert table is not None and [r["reachable"] == "True" for r in taxels] == table
     meta = json.loads((directory / "trial-000" / "meta.json").read_text())
     assert "icub:" in json.dumps(meta)
     figures = {p.name for p in (icub_results / "figures").glob("*.png")}
