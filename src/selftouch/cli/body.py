@@ -27,7 +27,7 @@ __all__ = ["add_commands", "parse_posture"]
 # that ``--help`` imports neither NumPy nor the body; the handlers import what they use.
 _TABLE = load_table()
 _PARTS = tuple(_TABLE["nao_parts"])
-#: The iCub's task parts (``simulation.icub_task.ICUB_TASK_PARTS``); ``--robot icub`` takes these.
+#: The iCub's task parts (``cli.icub.ICUB_PARTS``, here without importing it); ``--robot icub``.
 _ICUB_PARTS = ("torso", "forearm")
 _ROBOTS = ("nao", "icub")
 _PROJECTIONS: dict[str, list[str]] = _TABLE["projections"]
@@ -265,21 +265,12 @@ def _task(args: argparse.Namespace):  # noqa: ANN202 - SelfTouchTask, imported l
     import numpy as np
 
     from selftouch.simulation.factory import make_task
-    from selftouch.simulation.spec import TaskSpec, single_part_spec
+    from selftouch.simulation.spec import single_part_spec
 
     if args.robot == "icub":
-        spec = TaskSpec.build(
-            "TaskSpec",
-            body="icub",
-            hand=args.hand or "right",
-            part=args.part,
-            resolution=args.resolution,
-            mode=args.mode,
-            collisions=args.collisions,
-            motor_noise=args.motor_noise,
-            start_jitter=args.start_jitter,
-        )
-        return make_task(spec, np.random.default_rng(args.seed))
+        from selftouch.cli.icub import icub_spec
+
+        return make_task(icub_spec(args), np.random.default_rng(args.seed))
     spec = single_part_spec(
         "TaskSpec",
         hand=args.hand or ("left" if args.part == "r_wrist" else "right"),
@@ -291,40 +282,6 @@ def _task(args: argparse.Namespace):  # noqa: ANN202 - SelfTouchTask, imported l
         start_jitter=args.start_jitter,
     )
     return make_task(spec, np.random.default_rng(args.seed))
-
-
-def _icub_skin_rows(args: argparse.Namespace) -> tuple[list[dict[str, Any]], dict[str, Any]] | int:
-    """The iCub part's taxel table (link frame) and its JSON header, or an exit code."""
-    if args.part not in _ICUB_PARTS:
-        return _error(
-            "skin",
-            f"--part must be one of {list(_ICUB_PARTS)} for --robot icub; got {args.part!r}.",
-        )
-    if args.resolution != "low":
-        return _error(
-            "skin",
-            "--resolution has no meaning for --robot icub (its skin is its "
-            f"own: ten pads per triangle); got {args.resolution!r}.",
-        )
-    if args.frame == "casing" or args.projection is not None:
-        option = "--frame casing" if args.frame == "casing" else "--projection"
-        return _error(
-            "skin",
-            f"{option} has no meaning for --robot icub: its taxels are in "
-            "their URDF link frame (--frame parent) and its projection is its own.",
-        )
-    from selftouch.robot.icub_skin import icub_skin_part, taxel_table
-
-    skin_part = {"torso": "torso", "forearm": "l_forearm"}[args.part]
-    meta = {
-        "robot": "icub",
-        "part": args.part,
-        "skin_part": skin_part,
-        "frame": f"link {icub_skin_part(skin_part).skin.link}",
-        "projection": f"icub-{icub_skin_part(skin_part).projection.kind}",
-        "units": "m",
-    }
-    return taxel_table(skin_part), meta
 
 
 def _write_rows(rows: list[dict[str, Any]], meta: dict[str, Any], fmt: str) -> int:
@@ -341,10 +298,12 @@ def _write_rows(rows: list[dict[str, Any]], meta: dict[str, Any], fmt: str) -> i
 
 def _cmd_skin(args: argparse.Namespace) -> int:
     if args.robot == "icub":
-        table = _icub_skin_rows(args)
-        if isinstance(table, int):
-            return table
-        return _write_rows(*table, args.format)
+        from selftouch.cli.icub import icub_skin_rows
+
+        try:
+            return _write_rows(*icub_skin_rows(args), args.format)
+        except ValueError as error:
+            return _error("skin", str(error))
     if args.part not in _PARTS:
         return _error(
             "skin", f"--part must be one of {list(_PARTS)} for --robot nao; got {args.part!r}."
