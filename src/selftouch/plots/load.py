@@ -472,7 +472,8 @@ def _touched_unreachable(
         never = set(rows.loc[rows["reachable"].astype("boolean").eq(False).fillna(False), "taxel"])
         seen = set(hit.loc[hit["experiment"] == e.name, "reached"].astype(int))
         if bad := sorted(int(t) for t in seen & {int(t) for t in never}):
-            script = "icub_reachability.py" if e.body == "icub" else "reachability.py"
+            icub = getattr(e, "body", None) == "icub"
+            script = "icub_reachability.py" if icub else "reachability.py"
             out.append(
                 f"Experiment {e.name}: evaluation tries touched taxels {bad}, which the "
                 "reachability table marks never touched; the table is incomplete (regenerate it "
