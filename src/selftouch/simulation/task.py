@@ -37,7 +37,7 @@ from selftouch.simulation.spec import TaskSpec, single_part_spec
 from selftouch.skin.graph import farthest_point_subset, graph_distances, neighbour_graph
 from selftouch.skin.layout import SkinPart
 from selftouch.skin.projection import ProjectionConfig, goal_bounds, project
-from selftouch.validation import Constraint, Interval, ParameterError
+from selftouch.validation import Constraint, Interval, Options, ParameterError
 
 __all__ = [
     "SelfTouchTask",
@@ -279,9 +279,6 @@ def make_nao_task(
     (``simulation.model.kept_geoms``; movements are bit-identical; ``False``: the full model).
     """
     check_rng(rng, "make_nao_task")
-    if prune not in (False, True):
-        raise ParameterError(
-            f"The 'prune' parameter of make_nao_task must be True or False. Got {prune!r} instead."
-        )
+    _check("make_nao_task", "prune", prune, Options((False, True)))
     spec = single_part_spec("make_nao_task", **fields)
     return SelfTouchTask.from_spec(spec, rng=rng, prune=bool(prune))
