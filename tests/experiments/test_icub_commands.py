@@ -14,7 +14,7 @@ import pytest
 
 from selftouch import cli
 from selftouch.experiments.config import ExperimentConfig
-from selftouch.experiments.presets import ICUB_STRATEGIES, study_preset
+from selftouch.experiments.presets import ICUB_NOISE, ICUB_STRATEGIES, study_preset
 from selftouch.experiments.variants import hashed_data
 from selftouch.robot import icub as icub_robot
 from selftouch.robot.icub_skin import icub_skin_part
@@ -63,10 +63,17 @@ def test_robot_is_an_alias_of_body():
 def test_the_icub_study_preset():
     study = study_preset("icub")
     names = [e.name for e in study.experiments]
-    assert names == [f"icub-{p}__{s}" for p in ("torso", "forearm") for s in ICUB_STRATEGIES]
+    noise = ("", "@sigma0.4rad", "@sigma0.1range", "@sigma0.2rad")  # the Nao's tuned low-res torso
+    assert names == [
+        f"icub-{p}__{s}{n}"
+        for p in ("torso", "forearm")
+        for s, n in zip(ICUB_STRATEGIES, noise, strict=True)
+    ]
     assert ICUB_STRATEGIES == ("rmb", "rgb", "dgb-15x15", "dgb-32x32")
     for e in study.experiments:
         assert (e.body, e.n_trials, e.n_iterations, e.mode) == ("icub", 10, 1000, "physical")
+        if e.strategy != "rmb":
+            assert (e.inverse_sigma, e.inverse_sigma_unit) == ICUB_NOISE[e.strategy]
 
 
 def test_skin_lists_the_chest_taxels_as_the_calibration_figures(capsys):

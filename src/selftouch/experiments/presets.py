@@ -53,6 +53,7 @@ __all__ = [
     "WHOLE_BODY_STRATEGIES",
     "RL_STRATEGIES",
     "RL_BUDGET",
+    "ICUB_NOISE",
     "ICUB_STRATEGIES",
 ]
 
@@ -122,9 +123,24 @@ RL_BUDGET = 5000
 
 #: The ``icub`` study's strategies: the paper's without direct optimization.
 ICUB_STRATEGIES: tuple[str, ...] = ("rmb", "rgb", "dgb-15x15", "dgb-32x32")
+#: The ``icub`` study's inverse-model noise per strategy: the sensitivity study's choice on the
+#: Nao's low-res torso (``selftouch study sensitivity``, 4 tuning trials per grid point; README,
+#: "Each strategy at its best"), carried over to the iCub. RMB has no inverse model.
+ICUB_NOISE: dict[str, tuple[float, str]] = {
+    "rgb": (0.4, "rad"),
+    "dgb-15x15": (0.1, "range_ratio"),
+    "dgb-32x32": (0.2, "rad"),
+}
 
 #: Strategies the paper ran with direct optimization: on low-res skin only.
 _DO_STRATEGIES = ("rgb-do", "dgb-do")
+
+
+def _icub_noise(strategy: str) -> dict[str, Any]:
+    if strategy not in ICUB_NOISE:
+        return {}
+    sigma, unit = ICUB_NOISE[strategy]
+    return {"inverse_sigma": sigma, "inverse_sigma_unit": unit}
 
 
 def _grid(
@@ -208,10 +224,11 @@ _STUDIES: dict[str, tuple[str, list[dict[str, Any]]]] = {
     ),
     "icub": (
         "A second humanoid: the paper's strategies (RMB, RGB, DGB 15x15 / 32x32) on the iCub's "
-        "chest and left forearm (its right hand; needs selftouch[icub]), 10 trials of 1000 "
-        "iterations, physical mode.",
+        "chest and left forearm (its right hand; needs selftouch[icub]) at the noise the "
+        "sensitivity study chose on the Nao's low-res torso (RGB 0.4 rad, DGB 15x15 0.1 x joint "
+        "range, DGB 32x32 0.2 rad), 10 trials of 1000 iterations, physical mode.",
         [
-            {"body": "icub", "part": part, "strategy": strategy}
+            {"body": "icub", "part": part, "strategy": strategy, **_icub_noise(strategy)}
             for part in ICUB_PARTS
             for strategy in ICUB_STRATEGIES
         ],
