@@ -22,16 +22,14 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from reachability import classify, write  # the Nao table's search and writer (this folder)
 
 from selftouch.simulation.icub_reachability import ICUB_TABLE_FILE, icub_setting_key
 from selftouch.simulation.icub_task import make_icub_task
-from selftouch.simulation.reachability import movement_search, static_search
 
 OUT = (
     Path(__file__).resolve().parents[1]
@@ -47,42 +45,18 @@ def measure(part: str, args: argparse.Namespace) -> tuple[dict[str, Any], str]:
     """One part's classes, saturation curve and seconds; and the task version."""
     task = make_icub_task(part=part)
     static_rng, movement_rng = np.random.default_rng(args.seed).spawn(2)
-    start = time.perf_counter()
-    by_pen, by_hand = static_search(
-        task, rng=static_rng, n_samples=args.samples, n_refine=args.refine
-    )
-    static_s = time.perf_counter() - start
-    counts, first = movement_search(
-        task,
-        rng=movement_rng,
-        n_movements=args.movements,
-        block=args.block,
-        directed=args.directed,
-        known=by_pen | by_hand,
-    )
-    blocks = -(-(args.movements + args.directed) // args.block)
-    at_rest = by_pen | by_hand
-    classes = np.where(
-        by_pen,
-        "pen-rest",
-        np.where(by_hand, "other-link-rest", np.where(counts > 0, "movement", "never")),
-    )
+    found = classify(task, static_rng, movement_rng, args)
     entry = {
         "hand": "right",
         "part": part,
         "skin_part": task.part,
         "collisions": "hand",
-        "classes": [str(c) for c in classes],
-        "movement_touches": [int(c) for c in counts],
-        "new_per_block": [int((first == b).sum()) for b in range(blocks)],
-        "new_beyond_rest_per_block": [int(((first == b) & ~at_rest).sum()) for b in range(blocks)],
+        **{k: found[k] for k in ("classes", "movement_touches", "new_per_block")},
+        "new_beyond_rest_per_block": found["new_beyond_rest_per_block"],
         "test_taxels": list(task.observation_space.test_taxels),
-        "samples": args.samples,
-        "refine": args.refine,
-        "movements": args.movements,
-        "directed": args.directed,
-        "static_seconds": round(static_s, 1),
-        "movement_seconds": round(time.perf_counter() - start - static_s, 1),
+        "samples": args.n_samples,
+        "refine": args.n_refine,
+        **{k: found[k] for k in ("movements", "directed", "static_seconds", "movement_seconds")},
     }
     return entry, task.version
 
@@ -103,8 +77,8 @@ def summary(entry: dict[str, Any]) -> dict[str, Any]:
 def main() -> None:
     """Regenerate (or read) the table and print it with the JSON line."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--samples", type=int, default=2000)
-    parser.add_argument("--refine", type=int, default=6)
+    parser.add_argument("--samples", dest="n_samples", type=int, default=2000)
+    parser.add_argument("--refine", dest="n_refine", type=int, default=6)
     parser.add_argument("--movements", type=int, default=6000)
     parser.add_argument("--directed", type=int, default=4000)
     parser.add_argument("--block", type=int, default=500)
@@ -134,24 +108,23 @@ def main() -> None:
         except (OSError, ValueError):
             old = {}
         if old.get("task_version") == version:
-            budget = ("samples", "refine", "movements", "directed")
+            budget = {"samples": "n_samples", "refine": "n_refine", "movements": "movements"}
+            budget["directed"] = "directed"
             for key, entry in old.get("settings", {}).items():
-                same = all(entry.get(b) == getattr(args, b) for b in budget)
+                same = all(entry.get(b) == getattr(args, a) for b, a in budget.items())
                 if key not in settings and same:
                     settings[key] = entry
         settings = dict(sorted(settings.items(), key=lambda item: item[0] != "right-torso@hand"))
         table = {
             "task_version": version,
             "method": (
-                f"static_search(n_samples={args.samples}, n_refine={args.refine}) and "
+                f"static_search(n_samples={args.n_samples}, n_refine={args.n_refine}) and "
                 f"movement_search(n_movements={args.movements}, block={args.block}, "
                 f"directed={args.directed}), seed {args.seed}"
             ),
             "settings": settings,
         }
-        tmp = args.out.with_suffix(".tmp")
-        tmp.write_text(json.dumps(table, indent=1) + "\n", encoding="utf-8")
-        os.replace(tmp, args.out)
+        write(table, args.out)
     line: dict[str, Any] = {e["part"]: summary(e) for e in table["settings"].values()}
     line["task_version"] = table["task_version"]
     print(json.dumps(line))

@@ -42,19 +42,20 @@ OUT = Path(__file__).resolve().parents[1] / "src" / "selftouch" / "simulation" /
 SETTINGS = [(p, r) for p in ("torso", "head") for r in ("low", "high")]
 
 
-def measure(
-    part: str, resolution: str, collisions: str, args: argparse.Namespace, old: dict[str, Any]
+def classify(
+    task: Any,
+    static_rng: np.random.Generator,
+    movement_rng: np.random.Generator,
+    args: argparse.Namespace,
+    at_rest: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> dict[str, Any]:
-    """One setting's classes, saturation curve and seconds."""
-    task = make_nao_task(part=part, resolution=resolution, collisions=collisions)
-    static_rng, movement_rng = np.random.default_rng(args.seed).spawn(2)
+    """Per taxel of ``task``'s part: its class, movement touches and saturation curve, and the
+    seconds; ``at_rest`` (pen, other link) replaces the static search."""
     start = time.perf_counter()
-    entry = old.get(setting_key("right", part, resolution, collisions))
-    if args.reuse_static and entry is not None:  # the static search is deterministic given seed
-        by_pen = np.array([c == "pen-rest" for c in entry["classes"]])
-        by_other = np.array([c == "other-link-rest" for c in entry["classes"]])
-    else:
-        by_pen, by_other = static_search(task, rng=static_rng)
+    if at_rest is None:
+        samples = {k: getattr(args, k) for k in ("n_samples", "n_refine") if hasattr(args, k)}
+        at_rest = static_search(task, rng=static_rng, **samples)
+    by_pen, by_other = at_rest
     static_s = time.perf_counter() - start
     counts, first = movement_search(
         task,
@@ -64,31 +65,47 @@ def measure(
         directed=args.directed,
         known=by_pen | by_other,
     )
-    moved = counts > 0
     blocks = -(-(args.movements + args.directed) // args.block)
-    at_rest = by_pen | by_other
+    rest = by_pen | by_other
     # saturation: per block, the taxels first touched in it, and those among them no static
     # posture reaches (the ones the movement search adds to the table)
-    new = [int((first == b).sum()) for b in range(blocks)]
-    beyond = [int(((first == b) & ~at_rest).sum()) for b in range(blocks)]
     classes = np.where(
         by_pen,
         "pen-rest",
-        np.where(by_other, "other-link-rest", np.where(moved, "movement", "never")),
+        np.where(by_other, "other-link-rest", np.where(counts > 0, "movement", "never")),
     )
+    return {
+        "classes": [str(c) for c in classes],
+        "movement_touches": [int(c) for c in counts],
+        "new_per_block": [int((first == b).sum()) for b in range(blocks)],
+        "new_beyond_rest_per_block": [int(((first == b) & ~rest).sum()) for b in range(blocks)],
+        "movements": args.movements,
+        "directed": args.directed,
+        "static_seconds": round(static_s, 1),
+        "movement_seconds": round(time.perf_counter() - start - static_s, 1),
+    }
+
+
+def measure(
+    part: str, resolution: str, collisions: str, args: argparse.Namespace, old: dict[str, Any]
+) -> dict[str, Any]:
+    """One setting's classes, saturation curve and seconds."""
+    task = make_nao_task(part=part, resolution=resolution, collisions=collisions)
+    static_rng, movement_rng = np.random.default_rng(args.seed).spawn(2)
+    entry = old.get(setting_key("right", part, resolution, collisions))
+    at_rest = None
+    if args.reuse_static and entry is not None:  # the static search is deterministic given seed
+        at_rest = (
+            np.array([c == "pen-rest" for c in entry["classes"]]),
+            np.array([c == "other-link-rest" for c in entry["classes"]]),
+        )
+    found = classify(task, static_rng, movement_rng, args, at_rest)
     return {
         "hand": "right",
         "part": part,
         "resolution": resolution,
         "collisions": collisions,
-        "classes": [str(c) for c in classes],
-        "movement_touches": [int(c) for c in counts],
-        "new_per_block": new,
-        "new_beyond_rest_per_block": beyond,
-        "movements": args.movements,
-        "directed": args.directed,
-        "static_seconds": round(static_s, 1),
-        "movement_seconds": round(time.perf_counter() - start - static_s, 1),
+        **found,
     }
 
 
