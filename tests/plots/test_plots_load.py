@@ -212,3 +212,51 @@ def test_strategy_order_is_the_papers() -> None:
         "rgb-do",
         "dgb-32x32-do",
     ]
+
+
+def test_each_strategy_at_its_own_noise_is_one_setting(tmp_path: Path) -> None:
+    # as `study icub`: every strategy at one noise of its own -> one setting, the noise in the label
+    from synthetic_results import write_experiment, write_study_json
+
+    rng = np.random.default_rng(3)
+    own = {"rmb": (None, None), "rgb": (0.4, "rad"), "dgb-32x32": (0.1, "range_ratio")}
+    names = []
+    for strategy, (sigma, unit) in own.items():
+        e = write_experiment(
+            tmp_path,
+            rng=rng,
+            strategy=strategy,
+            n_trials=2,
+            label=f"right-torso-low__{strategy}",
+            hand="right",
+            part="torso",
+            resolution="low",
+            inverse_sigma=sigma,
+            inverse_sigma_unit=unit,
+        )
+        names.append(e.name)
+    write_study_json(tmp_path, names)
+    r = load_results(tmp_path)
+    assert r.settings == ["right-torso-low"]
+    assert [e.strategy_label for e in r.experiments] == [
+        "RMB",
+        "RGB (0.4 rad)",
+        "DGB 32x32 (0.1 x joint range)",
+    ]
+    # one strategy at two noises: the noise is a variant again (two settings, plain labels)
+    e = write_experiment(
+        tmp_path,
+        rng=rng,
+        strategy="rgb",
+        n_trials=2,
+        label="right-torso-low__rgb@sigma0.05rad",
+        hand="right",
+        part="torso",
+        resolution="low",
+        inverse_sigma=0.05,
+        inverse_sigma_unit="rad",
+    )
+    write_study_json(tmp_path, [*names, e.name])
+    r = load_results(tmp_path)
+    assert len(r.settings) == 4
+    assert {e.strategy_label for e in r.experiments} == {"RMB", "RGB", "DGB 32x32"}

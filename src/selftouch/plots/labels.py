@@ -8,7 +8,7 @@ Labels are made for people; no code decides anything by parsing them. What an ex
 from __future__ import annotations
 
 import re
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 __all__ = [
@@ -19,6 +19,9 @@ __all__ = [
     "setting_label",
     "variant_label",
     "variant_key",
+    "noise_of_strategy",
+    "noise_text",
+    "NOISE_FIELDS",
     "stand_in_notes",
     "FAST_MODE_NOTE",
     "STAND_IN_TEST_SETS",
@@ -132,12 +135,8 @@ def _number(value: Any) -> str:
 def _sigma_text(variant: Mapping[str, Any]) -> str | None:
     if "inverse_sigma" not in variant and "inverse_sigma_unit" not in variant:
         return None
-    sigma, unit = variant.get("inverse_sigma"), variant.get("inverse_sigma_unit")
-    if sigma is None or unit is None:
-        return "inverse noise: the strategy's"
-    return f"inverse noise {_number(sigma)} " + (
-        "x joint range" if unit == "range_ratio" else str(unit)
-    )
+    text = noise_text(variant)
+    return "inverse noise: the strategy's" if text is None else f"inverse noise {text}"
 
 
 _FIELD_TEXT = {
@@ -215,3 +214,27 @@ def stand_in_notes(
             if res == resolution:
                 notes.append(f"{p.replace('_', ' ')} modules: {text}")
     return notes
+
+
+#: The config fields of the inverse-model noise.
+NOISE_FIELDS = ("inverse_sigma", "inverse_sigma_unit")
+
+
+def noise_of_strategy(configs: Sequence[Mapping[str, Any]], task_of: Any) -> bool:
+    """Whether every strategy of every task (``task_of(config)``) runs at one inverse noise while
+    the noises differ between strategies: each strategy at its own noise (as the paper's
+    strategies at theirs), so the noise belongs to the strategy and makes no separate setting."""
+    noises: dict[tuple[str, str], set[tuple[Any, ...]]] = {}
+    for c in configs:
+        key = (str(task_of(c)), str(c.get("strategy")))
+        noises.setdefault(key, set()).add(tuple(c.get(f) for f in NOISE_FIELDS))
+    distinct = {n for found in noises.values() for n in found}
+    return len(distinct) > 1 and all(len(found) == 1 for found in noises.values())
+
+
+def noise_text(config: Mapping[str, Any]) -> str | None:
+    """``"0.4 rad"`` / ``"0.1 x joint range"`` of a config's inverse noise; None: the strategy's."""
+    sigma, unit = (config.get(f) for f in NOISE_FIELDS)
+    if sigma is None or unit is None:
+        return None
+    return f"{_number(sigma)} " + ("x joint range" if unit == "range_ratio" else str(unit))

@@ -44,8 +44,11 @@ from .files import (
 )
 from .files import skip_line as skip_line
 from .labels import (
+    NOISE_FIELDS,
     modular_sort_key,
     modular_strategy_label,
+    noise_of_strategy,
+    noise_text,
     setting_label,
     strategy_label,
     strategy_sort_key,
@@ -270,8 +273,11 @@ def _normal(value: Any) -> str:
 
 
 def _variants(configs: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    """Per config, the non-identity fields whose value differs between the configs."""
-    keys = list(dict.fromkeys(k for c in configs for k in c if k not in IDENTITY_FIELDS))
+    """Per config, the non-identity fields whose value differs between the configs (not the
+    inverse noise when each strategy has its own: :func:`~.labels.noise_of_strategy`)."""
+    own = noise_of_strategy(configs, _task_key)
+    identity = (*IDENTITY_FIELDS, *NOISE_FIELDS) if own else IDENTITY_FIELDS
+    keys = list(dict.fromkeys(k for c in configs for k in c if k not in identity))
     varying = [k for k in keys if len({_normal(c.get(k)) for c in configs}) > 1]
     return [{k: c.get(k) for k in varying} for c in configs]
 
@@ -314,6 +320,8 @@ def _experiment(
         label = modular_strategy_label(str(strategy_config.get("selection") or ""), inner)
     else:
         label = strategy_label(strategy)
+        if not any(f in variant for f in NOISE_FIELDS) and noise_text(config) is not None:
+            label = f"{label} ({noise_text(config)})"  # the strategy at its own noise
     return Experiment(
         name=str(data["name"]),
         path=d,
