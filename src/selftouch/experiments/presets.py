@@ -21,7 +21,8 @@ Study presets:
   settings, each strategy's noise chosen on tuning seeds, then confirmed with RGB + DO and DGB + DO
   on fresh seeds (a two-stage study: :mod:`selftouch.experiments.sensitivity`).
 - ``icub``: the paper's strategies without DO on the iCub's chest and left forearm
-  (``selftouch[icub]``), 10 trials of 1000 iterations.
+  (``selftouch[icub]``), each at the noise the sensitivity study chose on the Nao's low-res torso
+  (:data:`ICUB_NOISE`), 10 trials of 1000 iterations.
 - ``rl``: deep RL (SAC + HER, PPO; ``selftouch[rl]``) against goal babbling (DGB 32x32, RGB) at
   the same movement budget (``--budget``, default :data:`RL_BUDGET`), torso and head low-res, 5
   trials each, evaluated the same way.
