@@ -41,6 +41,7 @@ import statistics
 import time
 from pathlib import Path
 
+import mujoco
 import numpy as np
 
 from selftouch.simulation import Body, BodyConfig
@@ -83,6 +84,29 @@ def pruned_against_full(resolution: str, n: int, repeats: int) -> tuple[list[flo
             same += (a.part, a.taxel) == (b.part, b.taxel) and np.array_equal(a.final_q, b.final_q)
             total += 1
     return ratios, same / total
+
+
+#: MuJoCo's timers of a physical step, as the shares ``step_shares`` prints.
+_TIMERS = {
+    "broadphase": mujoco.mjtTimer.mjTIMER_COL_BROAD,
+    "narrowphase": mujoco.mjtTimer.mjTIMER_COL_NARROW,
+    "kinematics": mujoco.mjtTimer.mjTIMER_POS_KINEMATICS,
+    "velocity": mujoco.mjtTimer.mjTIMER_VELOCITY,
+    "constraint": mujoco.mjtTimer.mjTIMER_CONSTRAINT,
+}
+
+
+def step_shares(body: Body, qs: np.ndarray) -> dict[str, float]:
+    """Shares of MuJoCo's step time (its own timers, summed over the movements to ``qs``)."""
+    totals = dict.fromkeys([*_TIMERS, "step"], 0.0)
+    rng = np.random.default_rng(0)
+    for q in qs:
+        body.reach(q, mode="physical", rng=rng)
+        data = body._workspace()  # the thread's MjData the movement ran in (reset per movement)
+        totals["step"] += data.timer[mujoco.mjtTimer.mjTIMER_STEP].duration
+        for name, timer in _TIMERS.items():
+            totals[name] += data.timer[timer].duration
+    return {name: totals[name] / totals["step"] for name in _TIMERS}
 
 
 def agreement(resolution: str) -> float:
@@ -150,6 +174,18 @@ def main() -> None:
             f"(pairs {' '.join(f'{r:.2f}' for r in ratios)}), identical outcomes "
             f"{100 * identical:.1f} %"
         )
+        for prune in (False, True):
+            body = Body(BodyConfig(resolution=resolution, actuated=("right",), prune=prune))  # type: ignore[arg-type]
+            shares = step_shares(body, targets(body, 100, seed=3))
+            moving = int(np.count_nonzero(body.model.body_weldid[body.model.geom_bodyid]))
+            name = "pruned" if prune else "full"
+            print(
+                f"  {name} model: {body.model.ngeom} geoms ({moving} moving); MuJoCo's step: "
+                + ", ".join(f"{k} {100 * v:.0f} %" for k, v in shares.items())
+            )
+            if prune:
+                for key in ("broadphase", "kinematics"):
+                    result[f"{key}_share_{resolution}"] = round(shares[key], 3)
         test = outcome_test(
             resolution,
             "prune",

@@ -208,9 +208,15 @@ ROWS = [
     Row(
         "iterations-too-many",
         ["run", *TINY[:2], "--iterations", "1000000000000"],
-        "argument --iterations: The 'n_iterations' parameter of ExperimentConfig must be an int "
-        "in the range [1, 10000000]. Got 1000000000000 instead. A trial keeps about 120 bytes "
+        "argument --iterations/--budget: The 'n_iterations' parameter of ExperimentConfig must be "
+        "an int in the range [1, 10000000]. Got 1000000000000 instead. A trial keeps about 120 bytes "
         "per iteration: 1000000000000 iterations would need 111,759 GiB per trial.",
+    ),
+    Row(
+        "robot-alias-named",
+        ["run", "--robot", "icub", "--strategy", "sac-her", "--trials", "1"],
+        "argument --body/--robot: The 'body' parameter of ExperimentConfig must be 'nao' for the "
+        "RL strategy 'sac-her' (the Gymnasium env is the Nao's). Got 'icub' instead.",
     ),
     Row(
         "study-trials-too-many",

@@ -18,7 +18,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
-from selftouch.cli.spec import load_table, option_name
+from selftouch.cli.spec import ALIASES, load_table, option_name
 
 __all__ = ["main", "build_parser"]
 
@@ -249,6 +249,8 @@ def _config_error(
             f"argument --iterations: eval_every ({origin if value is not None else 'default'}) "
             f"must be <= --iterations ({iterations}); add --eval-every N with N <= {iterations}."
         )
+    if option:  # as argparse names an option with aliases: --body/--robot
+        option = "/".join([option, *ALIASES.get(_option_fields()[option], ())])
     parser.error(f"argument {option}: {message}" if option else message)
 
 
