@@ -18,9 +18,12 @@ on about 99 %: the physical outcome amplifies the last bit.
 Pruned against full (the same task version: the pruned model moves bit for bit like the full one): the task's pruned model
 (``BodyConfig.prune``, ``simulation.model.kept_geoms``) and the full one, same default body
 otherwise (hand rule, default noise, right arm), physical mode, ``--prune-targets`` targets per
-pass; the two run interleaved in this process, ``--prune-repeats`` pass pairs in alternating
-order, each with the same seeded generator. ``pruned_speedup_<res>``: median over the pairs of
-the full pass's CPU time over the pruned pass's (a ratio, so it survives a loaded machine);
+pass, ``--prune-repeats`` passes; the two alternate every 25 targets in this process (which runs
+first alternates too), each round with the same seeded generator for both.
+``pruned_speedup_<res>``: median over the rounds of the full model's CPU time over the pruned
+one's (a ratio of neighbouring measurements, so it survives a loaded machine); then MuJoCo's own
+timers per stage of the step for both models (``broadphase_share_<res>``, ``kinematics_share_<res>``
+of the pruned one);
 ``pruned_identical_<res>``: fraction of the movements whose outcome (part, taxel, final posture's
 bits) the two models give alike. Then the outcome test of ``physical_variants.py`` (its ``prune``
 variant against the default body, each with its own draws, and the sampling floor), with
@@ -65,7 +68,11 @@ def rate(body: Body, qs: np.ndarray, mode: str) -> tuple[float, float]:
 
 
 def pruned_against_full(resolution: str, n: int, repeats: int) -> tuple[list[float], float]:
-    """Per interleaved pair, full CPU time / pruned CPU time; and the fraction of equal outcomes."""
+    """Per round of 25 targets, full CPU time / pruned CPU time; and the fraction of equal outcomes.
+
+    The two models alternate every 25 targets (``repeats`` passes over the ``n`` targets, the
+    first model of a round alternating too), so a load change on a shared machine falls on both.
+    """
     full, pruned = (
         Body(BodyConfig(resolution=resolution, actuated=("right",), prune=p))  # type: ignore[arg-type]
         for p in (False, True)
@@ -73,16 +80,20 @@ def pruned_against_full(resolution: str, n: int, repeats: int) -> tuple[list[flo
     qs = targets(full, n, seed=2)
     ratios, same, total = [], 0, 0
     for r in range(repeats):
-        seconds, found = {}, {}
-        for body in (full, pruned) if r % 2 == 0 else (pruned, full):
-            rng = np.random.default_rng(r)
-            start = time.process_time()
-            found[body] = [body.reach(q, mode="physical", rng=rng) for q in qs]
-            seconds[body] = time.process_time() - start
-        ratios.append(seconds[full] / seconds[pruned])
-        for a, b in zip(found[full], found[pruned], strict=True):
-            same += (a.part, a.taxel) == (b.part, b.taxel) and np.array_equal(a.final_q, b.final_q)
-            total += 1
+        for k, start in enumerate(range(0, n, 25)):
+            chunk = qs[start : start + 25]
+            seconds, found = {}, {}
+            for body in (full, pruned) if (r + k) % 2 == 0 else (pruned, full):
+                rng = np.random.default_rng([r, k])
+                begin = time.process_time()
+                found[body] = [body.reach(q, mode="physical", rng=rng) for q in chunk]
+                seconds[body] = time.process_time() - begin
+            ratios.append(seconds[full] / seconds[pruned])
+            for a, b in zip(found[full], found[pruned], strict=True):
+                same += (a.part, a.taxel) == (b.part, b.taxel) and np.array_equal(
+                    a.final_q, b.final_q
+                )
+                total += 1
     return ratios, same / total
 
 
@@ -170,8 +181,9 @@ def main() -> None:
         result[f"pruned_identical_{resolution}"] = round(identical, 4)
         print(
             f"pruned vs full model, physical, {resolution}-res, {args.prune_targets} targets x "
-            f"{args.prune_repeats} interleaved pairs: speed-up {statistics.median(ratios):.3f} "
-            f"(pairs {' '.join(f'{r:.2f}' for r in ratios)}), identical outcomes "
+            f"{args.prune_repeats} passes, {len(ratios)} interleaved rounds of 25: speed-up "
+            f"{statistics.median(ratios):.3f} (quartiles "
+            f"{' '.join(f'{q:.2f}' for q in statistics.quantiles(ratios, n=4))}), identical outcomes "
             f"{100 * identical:.1f} %"
         )
         for prune in (False, True):
