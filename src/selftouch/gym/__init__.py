@@ -1,7 +1,8 @@
 """The self-touch task for reinforcement learning: a goal-conditioned Gymnasium environment.
 
 ``pip install "selftouch[gym]"``; then ``gymnasium.make("selftouch/SelfTouch-v1")`` (registered on
-``import gymnasium`` by the installed hook, or by importing this package). See
+``import gymnasium`` by the installed hook, or by importing this package); the iCub's,
+``gymnasium.make("selftouch/IcubSelfTouch-v0", part="forearm")``, needs the ``icub`` extra too. See
 :mod:`selftouch.gym.env` for the episode, :mod:`selftouch.gym.goal` for goals and rewards,
 :mod:`selftouch.gym.registration` for the ids and their task versions. Importing this package only
 registers the ids; the environment (and MuJoCo) is imported on first use of a name.
@@ -21,7 +22,14 @@ except ModuleNotFoundError as error:  # pragma: no cover - depends on the extra
         'selftouch.gym needs Gymnasium: pip install "selftouch[gym]"', name="gymnasium"
     ) from None
 
-from selftouch.gym.registration import ENV_ID, ENV_VERSIONS, env_id, register_envs
+from selftouch.gym.registration import (
+    ENV_ID,
+    ENV_VERSIONS,
+    ICUB_ENV_ID,
+    ICUB_ENV_VERSIONS,
+    env_id,
+    register_envs,
+)
 
 _EXPORTS = {
     "SelfTouchEnv": "env",
@@ -33,7 +41,15 @@ _EXPORTS = {
     "SelfTouchVectorEnv": "vector",
 }
 
-__all__ = [*_EXPORTS, "ENV_ID", "ENV_VERSIONS", "env_id", "register_envs"]
+__all__ = [
+    *_EXPORTS,
+    "ENV_ID",
+    "ENV_VERSIONS",
+    "ICUB_ENV_ID",
+    "ICUB_ENV_VERSIONS",
+    "env_id",
+    "register_envs",
+]
 
 
 def __getattr__(name: str) -> Any:

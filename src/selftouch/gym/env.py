@@ -12,8 +12,9 @@ task's start posture to a joint target) and counts as one movement on the body.
 - ``action="absolute"``: the action is the joint target itself, a ``Box`` of the joint limits (rad,
   out-of-range values clipped and named in ``info["clipped"]``); an episode is one movement.
 
-Observation (a ``Dict``): ``observation`` = the commanded posture (rad), optionally the pen-tip
-position (``observe_tip``, m, in the target part's link frame) and the activated-taxel vector of the
+Observation (a ``Dict``): ``observation`` = the commanded posture (rad), optionally the tip position
+(``observe_tip``, m, in the target part's link frame: the Nao's pen tip, the iCub's fingertip,
+:mod:`selftouch.gym.kinematics`) and the activated-taxel vector of the
 target part (``observe_taxels``, 0/1), and last a touch flag (1.0 when the movement touched the
 target part with the acting hand, 0.0 after a miss and at reset); ``achieved_goal`` and
 ``desired_goal`` are the goal vectors of :mod:`selftouch.gym.goal` (a miss has the sentinel there).
@@ -37,10 +38,16 @@ from gymnasium import error as gym_error
 from gymnasium import logger, spaces
 
 from selftouch.gym.goal import GOAL_DIM, TIP_BOUND, GoalRule
-from selftouch.gym.kinematics import PenTip
-from selftouch.gym.options import build_task_spec, check_env_options, display_available
+from selftouch.gym.kinematics import task_tip
+from selftouch.gym.options import (
+    build_task_spec,
+    check_env_options,
+    display_available,
+    env_robot,
+)
 from selftouch.gym.registration import DEFAULT_MAX_STEPS
 from selftouch.simulation.body import ReachOutcome
+from selftouch.simulation.factory import make_task
 from selftouch.simulation.spec import TaskSpec
 from selftouch.simulation.task import TASK_VERSION, SelfTouchTask
 from selftouch.validation import ParameterError
@@ -67,23 +74,24 @@ def _float32_inside(low: np.ndarray, high: np.ndarray) -> tuple[np.ndarray, np.n
 
 
 class SelfTouchEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
-    """Touch a target taxel of the Nao's skin with the pen (see the module docstring).
+    """Touch a target taxel of the Nao's skin with the pen, or the iCub's with its right hand.
 
     Args:
-        hand: acting hand, ``"right"`` or ``"left"``.
-        part: target skin part (``torso``, ``head``, ``r_wrist``, ``l_wrist``; not the hand's own wrist).
-        resolution: skin resolution, ``"low"`` or ``"high"``.
+        hand: acting hand, ``"right"`` or ``"left"`` (the iCub: ``"right"``).
+        part: target skin part (``torso``, ``head``, ``r_wrist``, ``l_wrist``; not the hand's own
+            wrist; the iCub: ``torso`` or ``forearm``).
+        resolution: skin resolution, ``"low"`` or ``"high"`` (the iCub: its own skin, ``"low"``).
         mode: motion mode, ``"fast"`` or ``"physical"``; ``None``: the task's default.
         targets: ``"all"`` draws target taxels among all taxels, ``"test"`` among the test taxels.
         action: ``"delta"`` (normalised posture changes, default) or ``"absolute"`` (joint targets,
             rad).
-        reward_type: ``"sparse"`` (-1/0) or ``"dense"`` (minus the pen tip's distance, m).
+        reward_type: ``"sparse"`` (-1/0) or ``"dense"`` (minus the tip's distance, m).
         distance_threshold: sparse success radius in the projection (m); ``None``: half the smallest
             distance between two taxels, i.e. success = the target taxel itself was touched.
         max_steps: movements per episode in delta mode (absolute mode: always 1). Through
             ``gymnasium.make`` pass ``max_episode_steps`` too when it exceeds 5 (the TimeLimit).
         max_delta: joint change (rad) of a delta action of 1.0.
-        observe_tip: add the pen-tip position to ``observation``.
+        observe_tip: add the tip position to ``observation``.
         observe_taxels: add the target part's activated-taxel vector to ``observation``.
         render_mode: ``None``, ``"rgb_array"`` (offscreen) or ``"human"`` (a viewer window).
         width: width of ``rgb_array`` pictures (pixels).
@@ -94,9 +102,12 @@ class SelfTouchEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         task_options: further fields of the env's
             :class:`~selftouch.simulation.spec.TaskSpec` (e.g. ``motor_noise``).
         task_spec: the whole task instead of ``hand``, ``part``, ``resolution``, ``mode`` and
-            ``task_options`` (one Nao hand and part). The env's task is :attr:`task_spec`.
-        robot: ``"nao"`` only: the env's pen tip, goals and pictures are the Nao's (``"icub"``
-            is refused in one line; the iCub runs through ``make_task`` and ``selftouch run``).
+            ``task_options`` (one Nao hand and part, or an iCub task). The env's task is
+            :attr:`task_spec`.
+        robot: ``"nao"`` or ``"icub"`` (the ``icub`` extra: its right hand on ``part``
+            ``"torso"``, the chest, or ``"forearm"``, the left forearm; the tip is its fingertip;
+            no ``"human"`` rendering); ``None``: the body of ``task_spec`` or ``task``, else the
+            Nao.
     """
 
     metadata = {  # "human" only where a window can open (so check_env passes on a server)
@@ -127,18 +138,26 @@ class SelfTouchEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         task: SelfTouchTask | None = None,
         task_options: dict[str, Any] | None = None,
         task_spec: TaskSpec | None = None,
-        robot: str = "nao",
+        robot: str | None = None,
     ) -> None:
         init = {k: v for k, v in locals().items() if k not in ("self", "__class__")}
         check_env_options(init, self.metadata["render_modes"])
         if task is None:
-            task = SelfTouchTask.from_spec(build_task_spec(init))
+            task = make_task(build_task_spec(init))  # the iCub: IcubModelsMissing without the extra
         #: the options this env was built from (pickling rebuilds the MuJoCo task from them)
         self._init = {**init, "task": None, "task_options": dict(task_options or {})}
         self._shared_task = init["task"] is not None
         self.task = task
         #: the task of this env (hand, part, resolution, mode, noise, goal space)
         self.task_spec: TaskSpec = task.spec
+        #: the body: ``"nao"`` or ``"icub"``
+        self.robot = env_robot(init)
+        if self.robot != "nao":  # its own task version; no viewer window
+            self.metadata = {
+                **type(self).metadata,
+                "render_modes": ["rgb_array"],
+                "task_version": task.version,
+            }
         self.render_mode = render_mode
         self.action_mode = action
         self.max_steps = 1 if action == "absolute" else (max_steps or DEFAULT_MAX_STEPS)
@@ -176,7 +195,7 @@ class SelfTouchEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             distance_threshold=float(distance_threshold),
             reward_type=reward_type,  # type: ignore[arg-type]
         )
-        self._tip = PenTip(task.body, limb=f"{task.hand[0]}_arm", part=task.part)
+        self._tip = task_tip(task)
         #: ``(n_taxels, 5)`` the desired goal of every taxel
         self.goals = np.column_stack([space.taxels, self._tip.rest_points])
         graph = space.taxel_distances if space.metric == "graph" else None
@@ -419,6 +438,10 @@ class SelfTouchEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
 
     # ------------------------------------------------------------------ rendering
     def _posed_scene(self) -> Any:
+        if self._scene is None and self.robot == "icub":
+            from selftouch.gym.icub_scene import IcubScene
+
+            self._scene = IcubScene(self.task.body, part=self.task.part)
         if self._scene is None:
             from selftouch.gym.scene import SkinScene
 

@@ -14,7 +14,14 @@ from selftouch.simulation.spec import TaskSpec, single_part_spec
 from selftouch.simulation.task import SelfTouchTask
 from selftouch.validation import Interval, Options, ParameterError
 
-__all__ = ["display_available", "build_task_spec", "check_env_options", "TASK_ARGUMENTS"]
+__all__ = [
+    "display_available",
+    "build_task_spec",
+    "check_env_options",
+    "env_robot",
+    "TASK_ARGUMENTS",
+    "ROBOTS",
+]
 
 
 def display_available() -> bool:
@@ -34,17 +41,32 @@ def _check(name: str, value: Any, constraint: Interval | Options) -> None:
 
 #: The env's task arguments and their defaults (``task_spec`` replaces them all).
 TASK_ARGUMENTS = {"hand": "right", "part": "torso", "resolution": "low", "mode": None}
+#: The bodies the env runs: the Nao (its pen) and the iCub (its right hand, the ``icub`` extra).
+ROBOTS = ("nao", "icub")
+
+
+def env_robot(init: dict[str, Any]) -> str:
+    """The env's body: ``robot``, else the ``task_spec``'s or the ``task``'s, else the Nao."""
+    if init.get("robot") is not None:
+        return str(init["robot"])
+    for source in (init.get("task_spec"), getattr(init.get("task"), "spec", None)):
+        if isinstance(source, TaskSpec):
+            return source.body
+    return "nao"
 
 
 def build_task_spec(init: dict[str, Any]) -> TaskSpec:
-    """The env's task: ``task_spec``, or one Nao hand and part with ``task_options`` for the rest."""
+    """The env's task: ``task_spec``, or one hand and part with ``task_options`` for the rest."""
     spec = init.get("task_spec")
+    robot = env_robot(init)
     if spec is None:
         values: dict[str, Any] = {**(init.get("task_options") or {})}
         for name, default in TASK_ARGUMENTS.items():
             value = init.get(name, default)
             if name != "mode" or value is not None:  # mode None: the task's default
                 values[name] = value
+        if robot == "icub":
+            return _icub_spec(values)
         return single_part_spec("SelfTouchEnv", **values)
     if not isinstance(spec, TaskSpec):
         raise ParameterError(
@@ -57,27 +79,50 @@ def build_task_spec(init: dict[str, Any]) -> TaskSpec:
                 f"The {name!r} parameter of SelfTouchEnv must be {default!r} with a task_spec (the "
                 f"spec holds the whole task). Got {init[name]!r} instead."
             )
+    if spec.body == "icub":
+        return TaskSpec.build("SelfTouchEnv", **dataclasses.asdict(spec))
     return single_part_spec("SelfTouchEnv", **dataclasses.asdict(spec))
 
 
-#: Why the env refuses another robot than the Nao (its goal and tip kinematics are the pen's).
-ICUB_NOT_IN_GYM = (
-    "the Gymnasium env supports the Nao only (its pen tip, goals and pictures are the Nao's); "
-    "the iCub runs through simulation.factory.make_task and 'selftouch run --robot icub'"
-)
+def _icub_spec(values: dict[str, Any]) -> TaskSpec:
+    """The iCub task of the env's arguments (its parts and hand checked by the spec)."""
+    if values.get("body", "icub") != "icub":
+        raise ParameterError(
+            f"The 'body' task option of SelfTouchEnv must be 'icub' with robot='icub' (or left "
+            f"out). Got {values['body']!r} instead."
+        )
+    return TaskSpec.build("SelfTouchEnv", **{**values, "body": "icub"})
+
+
+def _check_robot(init: dict[str, Any], render_modes: list[str]) -> None:
+    """Refuse a body the env does not run, and a ``robot`` that contradicts the task given."""
+    _check("robot", init.get("robot"), Options((None, *ROBOTS)))
+    robot = env_robot(init)
+    for name in ("task_spec", "task"):
+        source = init.get(name)
+        spec = source if name == "task_spec" else getattr(source, "spec", None)
+        if not isinstance(spec, TaskSpec):
+            continue
+        if spec.body not in ROBOTS:
+            raise ParameterError(
+                f"The {name!r} parameter of SelfTouchEnv must be of a body in {list(ROBOTS)}. "
+                f"Got one of body {spec.body!r} instead."
+            )
+        if spec.body != robot:
+            raise ParameterError(
+                f"The 'robot' parameter of SelfTouchEnv must be {spec.body!r} or None with a "
+                f"{name} of body {spec.body!r}. Got {init.get('robot')!r} instead."
+            )
+    if robot == "icub" and init.get("render_mode") == "human":
+        raise ParameterError(
+            "The 'render_mode' parameter of SelfTouchEnv must be None or 'rgb_array' with "
+            "robot='icub' (the interactive viewer draws the Nao only). Got 'human' instead."
+        )
 
 
 def check_env_options(init: dict[str, Any], render_modes: list[str]) -> None:
     """Refuse a bad option of the env itself (the task's are checked by its TaskSpec)."""
-    spec = init.get("task_spec")
-    robot = spec.body if isinstance(spec, TaskSpec) else init.get("robot", "nao")
-    if init.get("robot", "nao") != "nao" or robot != "nao":
-        name = "robot" if init.get("robot", "nao") != "nao" else "task_spec"
-        got = repr(init.get("robot")) if name == "robot" else f"a spec of body {robot!r}"
-        raise ParameterError(
-            f"The {name!r} parameter of SelfTouchEnv must be the Nao ('nao'): {ICUB_NOT_IN_GYM}. "
-            f"Got {got} instead."
-        )
+    _check_robot(init, render_modes)
     _check("mode", init["mode"], Options((None, "fast", "physical")))
     _check("targets", init["targets"], Options(("all", "test")))
     _check("action", init["action"], Options(("absolute", "delta")))

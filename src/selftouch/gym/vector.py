@@ -8,7 +8,7 @@ from gymnasium.vector import AutoresetMode, SyncVectorEnv
 
 from selftouch.gym.env import SelfTouchEnv
 from selftouch.gym.options import build_task_spec
-from selftouch.simulation.task import SelfTouchTask
+from selftouch.simulation.factory import make_task
 
 __all__ = ["SelfTouchVectorEnv"]
 
@@ -24,7 +24,7 @@ class SelfTouchVectorEnv(SyncVectorEnv):
         autoreset_mode: Gymnasium's autoreset mode (default: next step).
         max_episode_steps: the time limit ``gymnasium.make_vec`` passes (the registered 5): the
             episode length in delta mode unless ``max_steps`` is given (absolute mode: 1 anyway).
-        **kwargs: options of :class:`SelfTouchEnv` (``hand``, ``part``, ``action`` ...).
+        **kwargs: options of :class:`SelfTouchEnv` (``robot``, ``hand``, ``part``, ``action`` ...).
     """
 
     def __init__(
@@ -46,11 +46,11 @@ class SelfTouchVectorEnv(SyncVectorEnv):
             kwargs.setdefault("max_steps", max_episode_steps)
         SelfTouchEnv(**kwargs).close()  # validate the options (clear errors) before building
         spec = build_task_spec(kwargs)
-        self.task = SelfTouchTask.from_spec(spec)
+        self.task = make_task(spec)
         env_kwargs = {
             k: v
             for k, v in kwargs.items()
-            if k not in ("hand", "part", "resolution", "mode", "task_options", "task_spec")
+            if k not in ("hand", "part", "resolution", "mode", "task_options", "task_spec", "robot")
         }
         super().__init__(
             [lambda: SelfTouchEnv(task=self.task, **env_kwargs) for _ in range(num_envs)],

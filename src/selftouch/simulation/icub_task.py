@@ -59,6 +59,7 @@ from selftouch.simulation.icub_model import (
     build_icub_spec,
 )
 from selftouch.simulation.model import casing_body_name, module_mesh_name
+from selftouch.simulation.spec import TaskSpec
 from selftouch.simulation.task import SelfTouchTask, _Joints
 from selftouch.skin.graph import graph_distances
 from selftouch.skin.projection import goal_bounds
@@ -325,6 +326,19 @@ class IcubSelfTouchTask(SelfTouchTask):
         self.mode = mode
         self.rng = check_rng(rng, owner)
         self.version = icub_task_version(body)
+        config = body.config
+        #: the task this is (as ``SelfTouchTask.spec``: the body's movement and noise, the spaces)
+        self.spec = TaskSpec.build(
+            owner,
+            body="icub",
+            part=part,
+            mode=mode,
+            metric=metric,
+            goal_padding=goal_padding,
+            collisions=config.collisions,
+            motor_noise=config.motor_noise,
+            start_jitter=config.start_jitter,
+        )
         index = np.array([body.joint_names.index(n) for n in names], dtype=int)
         self._joints = _Joints(names, index)
         low, high = body.icub.joint_limits(names)
