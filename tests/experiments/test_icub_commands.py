@@ -1,5 +1,5 @@
 """The iCub through the same commands: TaskSpec, names and hash, ``run``, ``skin``, ``show``,
-``report``, the ``icub`` study preset, the gym env's refusal and the missing extra's exit 2."""
+``report``, the ``icub`` study preset, ``view``'s refusal and the missing extra's exit 2."""
 
 from __future__ import annotations
 
@@ -131,15 +131,9 @@ def test_show_draws_the_icub_and_the_touched_taxel(tmp_path, capsys, monkeypatch
     assert np.any(np.abs(pixels - green).sum(axis=1) < 60)
 
 
-def test_view_and_the_gym_env_refuse_the_icub(capsys):
+def test_view_refuses_the_icub(capsys):  # the gym env runs it: tests/gym/test_icub_env.py
     assert cli.main(["view", "--robot", "icub"]) == 2
     assert "selftouch view: error:" in capsys.readouterr().err
-    from selftouch.gym.env import SelfTouchEnv
-
-    with pytest.raises(ParameterError, match="supports the Nao only"):
-        SelfTouchEnv(robot="icub")
-    with pytest.raises(ParameterError, match="'task_spec' parameter .* Nao only"):
-        SelfTouchEnv(task_spec=TaskSpec(body="icub"))
 
 
 @pytest.fixture(scope="module")

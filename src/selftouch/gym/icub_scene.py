@@ -9,7 +9,8 @@ the task, so the camera is fixed within an episode. The colours are those of ``s
 --robot icub`` (:data:`~selftouch.simulation.render.TAXEL_COLOURS`): idle pale sand, other
 activated taxels orange, the touched taxel green, the goal taxel blue (green when it is the one
 touched), all marked ones enlarged (more than ``show`` does: the env's pictures are smaller);
-the right arm and hand see-through, so that the contact stays in sight.
+the right arm and hand see-through, so that the contact stays in sight. Drawn without shadows
+(:data:`_SLICES`).
 Set ``MUJOCO_GL=egl`` on a machine without a screen.
 """
 
@@ -37,6 +38,9 @@ _LABELS = {"touched": "touched taxel", "activated": "other activated", "goal": "
 _SCALES = {"active": 2.0, "touched": 3.2, "goal": 3.2}
 #: The largest picture (pixels), as the Nao's scene.
 _MAX_SIZE = (1600, 1200)
+#: Facets of a taxel disc. With them and without shadows a frame takes about a seventh of the
+#: time at full quality (the iCub's meshes have 150 000 faces; the discs look the same).
+_SLICES = 12
 
 
 class IcubScene:
@@ -62,6 +66,7 @@ class IcubScene:
         model = self.model = icub_visual_model(body)
         model.vis.global_.offwidth, model.vis.global_.offheight = _MAX_SIZE
         model.site_rgba[:, 3] = 0.0  # the fingertip marks do not touch: not drawn
+        model.vis.quality.numslices = _SLICES  # 1600 taxel discs: 12 facets each, not 28
         self._see_through(arm_alpha, hand_alpha)
         self._taxels = {
             name: np.array([model.geom(taxel_geom_name(name, i)).id for i in range(s.n_taxels)])
@@ -176,6 +181,7 @@ class IcubScene:
                 renderer.close()
             renderer = self._renderer = mujoco.Renderer(self.model, height=height, width=width)
         renderer.update_scene(self.data, camera=self.camera)
+        renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
         return renderer.render()
 
     def close(self) -> None:
