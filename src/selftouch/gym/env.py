@@ -441,7 +441,7 @@ class SelfTouchEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         if self._scene is None and self.robot == "icub":
             from selftouch.gym.icub_scene import IcubScene
 
-            self._scene = IcubScene(self.task.body, part=self.task.part)
+            self._scene = IcubScene(self.task.body, part=self.task.part)  # type: ignore[arg-type]
         if self._scene is None:
             from selftouch.gym.scene import SkinScene
 

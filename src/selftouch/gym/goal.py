@@ -7,8 +7,9 @@ A goal (``achieved_goal``, ``desired_goal``) is a 5-vector ``[u, v, x, y, z]`` i
   *miss* (no taxel of the target part touched) the sentinel :attr:`GoalRule.miss_uv`, 1 m below the
   goal box's lower corner on both axes. No taxel lies there, so a miss can never equal a real goal
   (nor count as reaching one, even against a relabelled desired goal that is itself a miss).
-- ``x, y, z``: a pen-tip centre in the frame of the link that carries the target part's skin (the
-  torso for the torso, the head for the head: taxels are fixed in that frame whatever the posture).
+- ``x, y, z``: a pen-tip centre (the iCub: its hand tip, ``gym.kinematics.HandTip``) in the frame
+  of the link that carries the target part's skin (the torso for the torso, the head for the head:
+  taxels are fixed in that frame whatever the posture).
   In an achieved goal, where the acting hand's pen tip ended the movement; in a desired goal, where
   the tip's centre is when it rests on the target taxel (taxel centre + tip radius x outward normal).
 
