@@ -337,3 +337,12 @@ def test_without_icub_models_the_env_raises_the_commands_one_line_message(monkey
         with pytest.raises(icub_robot.IcubModelsMissing) as caught:
             make()
         assert str(caught.value) == expected and 'pip install "selftouch[icub]"' in expected
+
+
+@pytest.mark.rl
+def test_the_icub_env_passes_the_sb3_checker():
+    sb3_checker = pytest.importorskip(
+        "stable_baselines3.common.env_checker",
+        reason="needs the rl extra: pip install 'selftouch[rl]'",
+    )
+    sb3_checker.check_env(SelfTouchEnv(robot="icub", part="forearm", mode="fast"), warn=True)
