@@ -216,7 +216,7 @@ ROWS = [
         "robot-alias-named",
         ["run", "--robot", "icub", "--strategy", "sac-her", "--trials", "1"],
         "argument --body/--robot: The 'body' parameter of ExperimentConfig must be 'nao' for the "
-        "RL strategy 'sac-her' (the Gymnasium env is the Nao's). Got 'icub' instead.",
+        "RL strategy 'sac-her' (its preset was set and measured on the Nao). Got 'icub' instead.",
     ),
     Row(
         "study-trials-too-many",

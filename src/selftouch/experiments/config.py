@@ -373,7 +373,7 @@ class ExperimentConfig:
         if self.task.body != "nao":
             raise ParameterError(
                 f"The 'body' parameter of ExperimentConfig must be 'nao' for the RL strategy "
-                f"{self.strategy!r} (the Gymnasium env is the Nao's). Got {self.task.body!r} instead."
+                f"{self.strategy!r} (its preset was set and measured on the Nao). Got {self.task.body!r} instead."
             )
         if self.overrides:
             name = next(iter(self.overrides))
