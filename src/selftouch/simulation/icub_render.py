@@ -6,12 +6,15 @@ robot description, so the iCub gets its own small picture function with the same
 (:class:`~selftouch.simulation.render.Overlay`): :func:`render_icub_outcome` draws a movement's
 final posture, the part's skin pale, the activated taxels orange and the touched one green
 (enlarged), the right arm and hand see-through so the contact stays in sight.
+:class:`IcubView` draws the frames of ``selftouch replay``'s videos (``viewer.video``) with the
+same model, the same see-through arm and the same cameras, one renderer for every frame.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import os
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import mujoco
@@ -25,9 +28,9 @@ from selftouch.simulation.icub_model import build_icub_spec
 from selftouch.simulation.icub_task import IcubSimBody
 from selftouch.simulation.model import taxel_geom_name
 from selftouch.simulation.overlay import Overlay
-from selftouch.simulation.render import TAXEL_COLOURS
+from selftouch.simulation.render import TAXEL_COLOURS, Ring, add_ring_geoms
 
-__all__ = ["ICUB_VIEWS", "icub_visual_model", "render_icub_outcome"]
+__all__ = ["ICUB_VIEWS", "ICUB_VIDEO_VIEWS", "IcubView", "icub_visual_model", "render_icub_outcome"]
 
 #: Camera presets per skin part: ``lookat`` (m, world), ``distance`` (m), angles (deg).
 ICUB_VIEWS: dict[str, dict[str, object]] = {
@@ -37,6 +40,18 @@ ICUB_VIEWS: dict[str, dict[str, object]] = {
         "distance": 0.62,
         "azimuth": 215.0,
         "elevation": -30.0,
+    },
+}
+#: The cameras of :class:`IcubView` (videos), closer than :data:`ICUB_VIEWS`: the chest and the
+#: approaching right arm; the left forearm held out, seen from the right hand's side and a little
+#: below, where the hand touches it (the reachable taxels face down and to the robot's right).
+ICUB_VIDEO_VIEWS: dict[str, dict[str, object]] = {
+    "torso": {"lookat": (0.04, -0.02, 0.12), "distance": 0.42, "azimuth": 200.0, "elevation": -8.0},
+    "l_forearm": {
+        "lookat": (0.22, 0.09, 0.11),
+        "distance": 0.45,
+        "azimuth": 160.0,
+        "elevation": 15.0,
     },
 }
 _LABELS = {
@@ -62,6 +77,29 @@ def icub_visual_model(body: IcubSimBody) -> mujoco.MjModel:
     return spec.compile()
 
 
+def _taxel_geoms(model: mujoco.MjModel, body: IcubSimBody) -> dict[str, np.ndarray]:
+    """The geom ids of every skin part's taxels in a visual model, in taxel order."""
+    return {
+        name: np.array([model.geom(taxel_geom_name(name, i)).id for i in range(s.n_taxels)])
+        for name, s in body.skin.items()
+    }
+
+
+def _see_through_right_arm(
+    model: mujoco.MjModel, body: IcubSimBody, arm_alpha: float, hand_alpha: float
+) -> None:
+    """Draw the right arm's geoms at most ``arm_alpha`` opaque, its hand ``hand_alpha``."""
+    for gid in range(model.ngeom):
+        b = int(model.geom_bodyid[gid])
+        name = model.body(b).name
+        while name not in body.icub.links and b > 0:
+            b = int(model.body_parentid[b])
+            name = model.body(b).name
+        if body.icub.group(name) == "r_arm":
+            alpha = hand_alpha if name == HAND_LINK["right"] else arm_alpha
+            model.geom_rgba[gid, 3] = min(model.geom_rgba[gid, 3], alpha)
+
+
 def _paint(
     model: mujoco.MjModel,
     body: IcubSimBody,
@@ -70,20 +108,8 @@ def _paint(
     hand_alpha: float,
 ) -> None:
     """The right arm see-through; taxels idle, activated (enlarged) and touched (more so)."""
-    taxels = {
-        name: np.array([model.geom(taxel_geom_name(name, i)).id for i in range(s.n_taxels)])
-        for name, s in body.skin.items()
-    }
-    arm = {"r_arm"}
-    for gid in range(model.ngeom):  # the right arm see-through
-        b = int(model.geom_bodyid[gid])
-        name = model.body(b).name
-        while name not in body.icub.links and b > 0:
-            b = int(model.body_parentid[b])
-            name = model.body(b).name
-        if body.icub.group(name) in arm:
-            alpha = hand_alpha if name == HAND_LINK["right"] else arm_alpha
-            model.geom_rgba[gid, 3] = min(model.geom_rgba[gid, 3], alpha)
+    taxels = _taxel_geoms(model, body)
+    _see_through_right_arm(model, body, arm_alpha, hand_alpha)
     for name, geoms in taxels.items():
         model.geom_rgba[geoms] = TAXEL_COLOURS["idle"]
         for i in outcome.activated.get(name, ()):
@@ -96,14 +122,22 @@ def _paint(
         model.geom_size[gid, 1] *= 2.0  # drawn over the hand's see-through hull
 
 
-def _camera(body: IcubSimBody, outcome: ReachOutcome, part: str) -> mujoco.MjvCamera:
-    """The part's preset camera; off the torso, turned onto the touched taxel."""
+def _preset_camera(
+    part: str, views: Mapping[str, Mapping[str, object]] = ICUB_VIEWS
+) -> mujoco.MjvCamera:
+    """The camera of ``views`` framing ``part`` (the chest's for another part)."""
     camera = mujoco.MjvCamera()
-    view = ICUB_VIEWS.get(part, ICUB_VIEWS["torso"])
+    view = views.get(part, views["torso"])
     camera.lookat[:] = view["lookat"]
     camera.distance = float(view["distance"])  # type: ignore[arg-type]
     camera.azimuth = float(view["azimuth"])  # type: ignore[arg-type]
     camera.elevation = float(view["elevation"])  # type: ignore[arg-type]
+    return camera
+
+
+def _camera(body: IcubSimBody, outcome: ReachOutcome, part: str) -> mujoco.MjvCamera:
+    """The part's preset camera; off the torso, turned onto the touched taxel."""
+    camera = _preset_camera(part)
     if outcome.part is not None and outcome.taxel is not None and outcome.part != "torso":
         # look at the touched taxel, half along its normal, half from the preset's direction
         where = body.taxel_world_positions(outcome.part, outcome.final_q)[outcome.taxel]
@@ -166,3 +200,114 @@ def render_icub_outcome(
     with atomic_file(path) as handle:
         Image.fromarray(pixels).save(handle, format="PNG")
     return path
+
+
+class IcubView:
+    """Offscreen frames of the iCub for videos: one picture model and renderer reused for every
+    frame (close it, or use ``with``); the interface ``viewer.video`` draws with, as the Nao's
+    :class:`~selftouch.simulation.render.SkinView`.
+
+    Args:
+        body: the simulated iCub.
+        part: the skin part the camera frames (:data:`ICUB_VIDEO_VIEWS`: ``torso``,
+            ``l_forearm``).
+        width: picture width in pixels.
+        height: picture height in pixels.
+        fast: draw without shadows or multisampling, with coarser round geoms (video frames).
+        arm_alpha: opacity of the right arm (drawn see-through, so that the contact stays in
+            sight); its skin is drawn at most this opaque too.
+        hand_alpha: opacity of the right hand.
+    """
+
+    def __init__(  # noqa: PLR0913 - the picture's options
+        self,
+        body: IcubSimBody,
+        *,
+        part: str = "torso",
+        width: int = 640,
+        height: int = 480,
+        fast: bool = True,
+        arm_alpha: float = 0.3,
+        hand_alpha: float = 0.55,
+    ) -> None:
+        os.environ.setdefault("MUJOCO_GL", "egl")
+        self.body, self.width, self.height, self._fast = body, width, height, fast
+        self.model = icub_visual_model(body)
+        if fast:  # the pads are flat cylinders: 8 facets and 4 stacks, not 28 and 16
+            self.model.vis.quality.offsamples = 0
+            self.model.vis.quality.numslices = 8
+            self.model.vis.quality.numstacks = 4
+        self.model.site_rgba[:, 3] = 0.0  # the fingertip marks do not touch: not drawn
+        self.model.vis.global_.offwidth = max(self.model.vis.global_.offwidth, width)
+        self.model.vis.global_.offheight = max(self.model.vis.global_.offheight, height)
+        self._taxel_geoms = _taxel_geoms(self.model, body)
+        self._taxel_size = self.model.geom_size.copy()
+        _see_through_right_arm(self.model, body, arm_alpha, hand_alpha)
+        self._alpha = self.model.geom_rgba[:, 3].copy()
+        self.camera = _preset_camera(part, ICUB_VIDEO_VIEWS)
+        self.data = mujoco.MjData(self.model)
+        self._qadr = np.array(
+            [self.model.jnt_qposadr[self.model.joint(n).id] for n in body.joint_names], dtype=int
+        )
+        self._q = np.zeros(body.n_joints)
+        self._renderer: mujoco.Renderer | None = None  # made on the first render
+        self.paint()
+        self.pose(self._q)
+
+    def paint(
+        self,
+        colours: Mapping[str, np.ndarray] | None = None,
+        *,
+        default: Sequence[float] = TAXEL_COLOURS["idle"],
+        enlarge: Mapping[str, Sequence[int]] | None = None,
+        scale: float = 1.6,
+    ) -> None:
+        """Colour the taxels: ``colours[part]`` is ``(n_taxels, 4)`` RGBA, others ``default``;
+        ``enlarge[part]`` lists taxels drawn ``scale`` times wider."""
+        colours, enlarge = colours or {}, enlarge or {}
+        for part, geoms in self._taxel_geoms.items():
+            rgba = np.asarray(colours.get(part, np.tile(default, (len(geoms), 1))), dtype=float)
+            if rgba.shape != (len(geoms), 4):
+                raise ValueError(f"colours[{part!r}] must have shape ({len(geoms)}, 4).")
+            self.model.geom_rgba[geoms] = rgba
+            self.model.geom_rgba[geoms, 3] = np.minimum(self._alpha[geoms], rgba[:, 3])
+            self.model.geom_size[geoms] = self._taxel_size[geoms]
+            marked = np.asarray(list(enlarge.get(part, ())), dtype=int)
+            self.model.geom_size[geoms[marked], 0] *= scale  # the pad's radius
+
+    def pose(self, q: np.ndarray) -> None:
+        """Put the iCub in posture ``q`` (rad, ``(n_joints,)`` in ``body.joint_names`` order)."""
+        q = np.asarray(q, dtype=float)
+        if q.shape != (self.body.n_joints,):
+            raise ValueError(
+                f"A posture must have shape ({self.body.n_joints},); got shape {q.shape}."
+            )
+        self._q = q.copy()
+        self.data.qpos[:] = 0.0
+        self.data.qpos[self._qadr] = self._q
+        mujoco.mj_forward(self.model, self.data)
+
+    def render(self, rings: Sequence[Ring] = ()) -> np.ndarray:
+        """``(height, width, 3)`` uint8 picture of the current posture, with ``rings`` drawn."""
+        if self._renderer is None:
+            self._renderer = mujoco.Renderer(self.model, height=self.height, width=self.width)
+            if self._fast:
+                self._renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
+        self._renderer.update_scene(self.data, camera=self.camera)
+        for ring in rings:
+            centre = self.body.taxel_world_positions(ring.part, self._q)[ring.taxel]
+            normal = self.body.taxel_world_normals(ring.part, self._q)[ring.taxel]
+            add_ring_geoms(self._renderer.scene, centre, normal, ring)
+        return self._renderer.render()
+
+    def close(self) -> None:
+        """Free the renderer's OpenGL context."""
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    def __enter__(self) -> IcubView:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

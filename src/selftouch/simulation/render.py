@@ -32,7 +32,7 @@ from selftouch.simulation.body import Body, ReachOutcome
 from selftouch.simulation.contacts import geom_roles
 from selftouch.simulation.model import build_model, taxel_geom_name
 
-__all__ = ["Ring", "SkinView", "TAXEL_COLOURS", "visual_model"]
+__all__ = ["Ring", "SkinView", "TAXEL_COLOURS", "add_ring_geoms", "visual_model"]
 
 #: RGBA of the taxel states (the roles of :mod:`selftouch.palette`).
 TAXEL_COLOURS: dict[str, tuple[float, float, float, float]] = {
@@ -64,6 +64,30 @@ class Ring:
     taxel: int
     rgba: tuple[float, float, float, float]
     radius: float = 0.015
+
+
+def add_ring_geoms(
+    scene: mujoco.MjvScene, centre: np.ndarray, normal: np.ndarray, ring: Ring
+) -> None:
+    """Add ``ring``'s 16 glowing dots to ``scene``, around ``centre`` (m, world) across ``normal``."""
+    side = np.cross(normal, [0.0, 0.0, 1.0] if abs(normal[2]) < 0.9 else [1.0, 0.0, 0.0])
+    side /= np.linalg.norm(side)
+    up = np.cross(normal, side)
+    for angle in np.linspace(0.0, 2 * np.pi, 16, endpoint=False):
+        if scene.ngeom >= scene.maxgeom:
+            return
+        pos = centre + 0.002 * normal + ring.radius * (np.cos(angle) * side + np.sin(angle) * up)
+        geom = scene.geoms[scene.ngeom]
+        mujoco.mjv_initGeom(
+            geom,
+            int(mujoco.mjtGeom.mjGEOM_SPHERE),
+            np.array([0.0025, 0.0, 0.0]),
+            pos,
+            np.eye(3).ravel(),
+            np.asarray(ring.rgba, dtype=np.float32),
+        )
+        geom.emission = 0.8
+        scene.ngeom += 1
 
 
 class SkinView:
@@ -353,26 +377,7 @@ class SkinView:
     def _add_ring(self, scene: mujoco.MjvScene, ring: Ring) -> None:
         centre = self.body.taxel_world_positions(ring.part, self._q)[ring.taxel]
         normal = self.body.taxel_world_normals(ring.part, self._q)[ring.taxel]
-        side = np.cross(normal, [0.0, 0.0, 1.0] if abs(normal[2]) < 0.9 else [1.0, 0.0, 0.0])
-        side /= np.linalg.norm(side)
-        up = np.cross(normal, side)
-        for angle in np.linspace(0.0, 2 * np.pi, 16, endpoint=False):
-            if scene.ngeom >= scene.maxgeom:
-                return
-            pos = (
-                centre + 0.002 * normal + ring.radius * (np.cos(angle) * side + np.sin(angle) * up)
-            )
-            geom = scene.geoms[scene.ngeom]
-            mujoco.mjv_initGeom(
-                geom,
-                int(mujoco.mjtGeom.mjGEOM_SPHERE),
-                np.array([0.0025, 0.0, 0.0]),
-                pos,
-                np.eye(3).ravel(),
-                np.asarray(ring.rgba, dtype=np.float32),
-            )
-            geom.emission = 0.8
-            scene.ngeom += 1
+        add_ring_geoms(scene, centre, normal, ring)
 
     def close(self) -> None:
         """Free the renderer's OpenGL context."""

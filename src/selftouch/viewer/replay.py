@@ -130,7 +130,7 @@ def _final_outcomes(tests: Any, iteration: int) -> tuple[np.ndarray, ...]:
 
 
 def _replayable_config(directory: Path) -> dict[str, Any]:
-    """The experiment's config; :class:`ReplayRefused` unless it is a one-part Nao experiment."""
+    """The experiment's config; :class:`ReplayRefused` unless a one-part Nao or iCub experiment."""
     from selftouch.experiments import results as rf
 
     try:
@@ -143,15 +143,10 @@ def _replayable_config(directory: Path) -> dict[str, Any]:
             f"{directory.name} is a whole-body experiment; replay handles one-part experiments "
             f"only (for now)."
         )
-    if config.get("body") == "icub":
-        raise ReplayRefused(
-            f"{directory.name} ran on the iCub; replay draws the Nao only (its picture model is "
-            f"the Nao's): 'selftouch show --robot icub' draws one iCub movement."
-        )
-    if config.get("body", "nao") != "nao":
+    if config.get("body", "nao") not in ("nao", "icub"):
         raise ReplayRefused(
             f"{directory.name} ran on the {config.get('body')!r} body, which has no 3-D model to "
-            f"render; replay handles Nao experiments."
+            f"render; replay handles Nao and iCub experiments."
         )
     return config
 
@@ -240,6 +235,8 @@ def _task(plan: ReplayPlan, rng: np.random.Generator) -> Any:
     from selftouch.simulation.task import make_nao_task
 
     c = plan.config
+    if c.get("body") == "icub":
+        return _icub_task(c, rng)
     return make_nao_task(
         hand=c["hand"],
         part=c["part"],
@@ -253,6 +250,18 @@ def _task(plan: ReplayPlan, rng: np.random.Generator) -> Any:
         start_jitter=float(c.get("start_jitter", 0.0)),
         rng=rng,
     )
+
+
+def _icub_task(config: dict[str, Any], rng: np.random.Generator) -> Any:
+    """The iCub task of an experiment config (``IcubModelsMissing`` without the extra)."""
+    import dataclasses
+
+    from selftouch.simulation.factory import make_task
+    from selftouch.simulation.spec import TaskSpec
+
+    names = {f.name for f in dataclasses.fields(TaskSpec)}
+    spec = TaskSpec.build("selftouch replay", **{k: v for k, v in config.items() if k in names})
+    return make_task(spec, rng)
 
 
 def _saved_text(plan: ReplayPlan, i: int) -> str:
@@ -331,13 +340,14 @@ def _error(message: str) -> int:
 def _note_version(plan: ReplayPlan) -> None:
     """A note on stderr when the trial ran with another task version than this selftouch's."""
     from selftouch.experiments.results import read_experiment
-    from selftouch.simulation.task import TASK_VERSION
+    from selftouch.experiments.variants import task_version
 
+    current = task_version(plan.config.get("body", "nao"), plan.config["part"])
     version = read_experiment(plan.experiment_dir).get("task_version")
-    if version not in (None, TASK_VERSION):
+    if version not in (None, current):
         print(
             f"selftouch replay: note: {plan.name} ran with task version {version}, this "
-            f"selftouch has {TASK_VERSION}: the replay may behave differently.",
+            f"selftouch has {current}: the replay may behave differently.",
             file=sys.stderr,
         )
 
@@ -366,6 +376,7 @@ def replay_command(args: argparse.Namespace) -> int:
     """``selftouch replay``: write the video of ``args``; the exit code."""
     import numpy as np
 
+    from selftouch.robot.icub import IcubModelsMissing
     from selftouch.validation import ParameterError
     from selftouch.viewer.video import VideoConfig, replay_video
 
@@ -378,7 +389,10 @@ def replay_command(args: argparse.Namespace) -> int:
         plan = replay_plan(args.results, experiment=args.experiment, trial=args.trial)
     except ReplayRefused as refused:
         return _error(str(refused))
-    _note_version(plan)
+    try:
+        _note_version(plan)  # the iCub's version names the installed icub-models
+    except IcubModelsMissing as missing:
+        return _error(str(missing))
     rng = np.random.default_rng(args.seed)
     try:
         task = _task(plan, rng)

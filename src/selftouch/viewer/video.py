@@ -3,7 +3,8 @@
 :func:`replay_video` runs every :class:`ReplayMovement` on the task's body with a given noise
 generator (a new execution: with execution noise it may touch another taxel than when the command
 was first run), records the postures it passes through (``Body.reach(trajectory=...)``), draws them
-with :class:`~selftouch.simulation.render.SkinView` under a text header (what the movement is, what
+with :class:`~selftouch.simulation.render.SkinView` (the iCub's with
+:class:`~selftouch.simulation.icub_render.IcubView`) under a text header (what the movement is, what
 it touched) and a caption, and writes a GIF (Pillow, no extra package) or an MP4 (the
 ``imageio-ffmpeg`` package, ``pip install "selftouch[video]"``, which ships its own ffmpeg).
 
@@ -129,6 +130,24 @@ class ReplayedMovement:
     touched: int | None
     error_m: float
     frames: int
+
+
+class _View(Protocol):
+    def paint(
+        self,
+        colours: dict[str, np.ndarray] | None = None,
+        *,
+        default: Sequence[float] = ...,
+        enlarge: dict[str, list[int]] | None = None,
+    ) -> None: ...
+
+    def pose(self, q: np.ndarray) -> None: ...
+
+    def render(self, rings: Sequence[Ring] = ()) -> np.ndarray: ...
+
+    def __enter__(self) -> Any: ...
+
+    def __exit__(self, kind: Any, error: Any, trace: Any) -> None: ...
 
 
 class _Writer(Protocol):
@@ -299,17 +318,7 @@ def replay_video(
     results: list[ReplayedMovement] = []
     paint = {} if colours is None else {part: np.asarray(colours, dtype=float)}
     try:
-        view = SkinView(
-            task.body,
-            part=part,
-            width=overlay.picture_size[0],
-            height=overlay.picture_size[1],
-            fast=True,
-            arm_alpha=0.15,
-            arm_skin_alpha=0.04,
-            pen_alpha=0.6,
-            view=_VIEWS.get((task.hand, part)),
-        )
+        view = _view(task, *overlay.picture_size)
         with view:
             view.paint(paint, default=_OTHER_PARTS_RGBA, enlarge={part: list(enlarge)})
             frames = _Frames(view, overlay, writer, title)
@@ -322,6 +331,27 @@ def replay_video(
         raise
     writer.close()
     return results
+
+
+def _view(task: SelfTouchTask, width: int, height: int) -> _View:
+    """What draws the frames: the Nao's :class:`SkinView`, or the iCub's ``IcubView``."""
+    from selftouch.simulation.icub_task import IcubSimBody
+
+    if isinstance(task.body, IcubSimBody):
+        from selftouch.simulation.icub_render import IcubView
+
+        return IcubView(task.body, part=task.part, width=width, height=height)
+    return SkinView(
+        task.body,
+        part=task.part,
+        width=width,
+        height=height,
+        fast=True,
+        arm_alpha=0.15,
+        arm_skin_alpha=0.04,
+        pen_alpha=0.6,
+        view=_VIEWS.get((task.hand, task.part)),
+    )
 
 
 def _check_request(
@@ -373,7 +403,7 @@ class _Frames:
     """Where a movement's frames go: drawn by ``view``, framed by ``overlay``, written by
     ``writer``, under ``title``."""
 
-    view: SkinView
+    view: _View
     overlay: Overlay
     writer: _Writer
     title: str
