@@ -180,14 +180,6 @@ def test_report_on_icub_results(icub_results, capsys):
     assert "iCub, right hand \u2192 left forearm" in report
 
 
-def test_replay_refuses_icub_results_in_one_line(icub_results, tmp_path, capsys):
-    argv = ["replay", str(icub_results), "--experiment", "icub-forearm__rgb", "--trial", "0"]
-    assert cli.main([*argv, "--out", str(tmp_path / "x.gif")]) == 2
-    err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "replay draws the Nao only" in err
-    assert not (tmp_path / "x.gif").exists()
-
-
 def _without_icub_models(monkeypatch: pytest.MonkeyPatch) -> None:
     real = importlib.import_module
 

@@ -1,5 +1,6 @@
 """Watching a study: ``selftouch replay`` (a video of a real trial's learned reaches) and ``view``."""
 
+import importlib
 import json
 import re
 import shutil
@@ -11,7 +12,9 @@ from PIL import Image, ImageSequence
 
 from selftouch.cli import main
 from selftouch.experiments import results as rf
+from selftouch.robot import icub as icub_robot
 from selftouch.simulation import make_nao_task
+from selftouch.viewer import replay as replay_module
 from selftouch.viewer.replay import ReplayRefused, replay_plan
 from selftouch.viewer.video import ReplayMovement, VideoConfig, replay_video
 
@@ -178,3 +181,64 @@ def test_tests_csv_saved_outcome_uses_the_best_try():
     targets, reached, errors, repeats = _final_outcomes(tests, 10)
     assert targets.tolist() == [4, 7, 9] and reached.tolist() == [4, 6, -1] and repeats == 2
     np.testing.assert_array_equal(errors, [0.0, 0.02, np.nan])
+
+
+@pytest.fixture(scope="module")
+def icub_study(tmp_path_factory):
+    """A tiny real iCub experiment in physical mode: the right hand on the left forearm, 10
+    movements, one try per test taxel."""
+    out = tmp_path_factory.mktemp("replay-icub") / "results"
+    argv = ["run", "--robot", "icub", "--part", "forearm", "--strategy", "rgb", "--trials", "1"]
+    argv += ["--iterations", "10", "--eval-every", "10", "--eval-repeats", "1", "--workers", "1"]
+    assert main([*argv, "--quiet", "--no-plots", "--out", str(out)]) == 0
+    return out
+
+
+def test_replay_draws_an_icub_trial(icub_study, tmp_path, capsys):
+    gif = tmp_path / "icub.gif"
+    argv = ["replay", icub_study, "--out", gif, "--width", "320", "--height", "240", "--fps", "1"]
+    code, out, err = run(capsys, *argv)
+    assert code == 0, err
+    summary = re.fullmatch(
+        rf"{re.escape(str(gif))}: 24 movements, (\d+) frames at 1 fps; replay (\d+) exact / "
+        r"(\d+) with error / (\d+) unreached \(saved final test: (\d+) / (\d+) / (\d+)\)\n",
+        out,
+    )
+    assert summary is not None, out  # one learned reach per test taxel of the forearm
+    frames, *counts = (int(g) for g in summary.groups())
+    final = rf.read_metrics(rf.trial_dir(icub_study / "icub-forearm__rgb", 0)).iloc[-1]
+    assert counts[3:] == [final["reached_exact"], final["reached_error"], final["unreached"]]
+    plan = replay_plan(icub_study)  # the replay is the task's own movement, noise seeded 0
+    task = replay_module._task(plan, np.random.default_rng(0))
+    touched = [task.execute(q) for q in plan.commands]
+    now = [sum(t is not None and t.taxel == g for t, g in zip(touched, plan.targets, strict=True))]
+    now += [sum(t is not None for t in touched) - now[0], sum(t is None for t in touched)]
+    assert counts[:3] == now
+    image = Image.open(gif)
+    assert image.size == (320, 240)
+    durations = [f.info["duration"] for f in ImageSequence.Iterator(image)]
+    assert sum(durations) == 1000 * frames >= 1000 * 2 * 24  # a move and a hold per reach
+    pictures = [np.asarray(f.convert("RGB"))[60:-60] for f in ImageSequence.Iterator(image)]
+    assert all(len(np.unique(p.reshape(-1, 3), axis=0)) > 50 for p in pictures[::8])
+    r, g, b = np.concatenate([p.reshape(-1, 3) for p in pictures]).astype(int).T
+    assert np.sum((r > 180) & (g > 100) & (g < 190) & (b < 80) & (r > g + 40)) > 100  # orange
+    assert np.sum((b > r + 100) & (b > g + 30)) > 20  # the target's blue ring
+
+
+def test_replay_without_the_icub_extra_exits_2_in_one_line(
+    icub_study, tmp_path, capsys, monkeypatch
+):
+    real = importlib.import_module
+
+    def fake(name, *args):
+        if name == "icub_models":
+            raise ImportError("No module named 'icub_models'")
+        return real(name, *args)
+
+    monkeypatch.setattr(icub_robot.importlib, "import_module", fake)
+    icub_robot.load_icub.cache_clear()
+    code, out, err = run(capsys, "replay", icub_study, "--out", tmp_path / "x.gif")
+    icub_robot.load_icub.cache_clear()
+    assert code == 2 and out == "" and err.count("\n") == 1
+    assert err.startswith("selftouch replay: error: icub-models is not installed")
+    assert 'pip install "selftouch[icub]"' in err and not (tmp_path / "x.gif").exists()

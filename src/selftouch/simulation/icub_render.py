@@ -48,7 +48,7 @@ ICUB_VIEWS: dict[str, dict[str, object]] = {
 ICUB_VIDEO_VIEWS: dict[str, dict[str, object]] = {
     "torso": {"lookat": (0.04, -0.02, 0.12), "distance": 0.42, "azimuth": 200.0, "elevation": -8.0},
     "l_forearm": {
-        "lookat": (0.22, 0.09, 0.11),
+        "lookat": (0.22, 0.13, 0.10),
         "distance": 0.45,
         "azimuth": 160.0,
         "elevation": 15.0,
@@ -215,8 +215,10 @@ class IcubView:
         height: picture height in pixels.
         fast: draw without shadows or multisampling, with coarser round geoms (video frames).
         arm_alpha: opacity of the right arm (drawn see-through, so that the contact stays in
-            sight); its skin is drawn at most this opaque too.
+            sight).
         hand_alpha: opacity of the right hand.
+        arm_skin_alpha: opacity of the taxels the right arm carries (0: not drawn, as the Nao
+            video's nearly invisible arm skin; it also halves the drawing time).
     """
 
     def __init__(  # noqa: PLR0913 - the picture's options
@@ -229,6 +231,7 @@ class IcubView:
         fast: bool = True,
         arm_alpha: float = 0.3,
         hand_alpha: float = 0.55,
+        arm_skin_alpha: float = 0.0,
     ) -> None:
         os.environ.setdefault("MUJOCO_GL", "egl")
         self.body, self.width, self.height, self._fast = body, width, height, fast
@@ -244,6 +247,9 @@ class IcubView:
         self._taxel_size = self.model.geom_size.copy()
         _see_through_right_arm(self.model, body, arm_alpha, hand_alpha)
         self._alpha = self.model.geom_rgba[:, 3].copy()
+        for name, geoms in self._taxel_geoms.items():
+            if body.icub.group(body.skin[name].link) == "r_arm":
+                self._alpha[geoms] = arm_skin_alpha
         self.camera = _preset_camera(part, ICUB_VIDEO_VIEWS)
         self.data = mujoco.MjData(self.model)
         self._qadr = np.array(
