@@ -54,6 +54,9 @@ ICUB_VIDEO_VIEWS: dict[str, dict[str, object]] = {
         "elevation": 15.0,
     },
 }
+#: The rings' glow in :class:`IcubView`: the Nao's 0.8 washes the iCub's front-lit rings out to one
+#: cyan (the target's blue and the touch's green then look alike).
+_RING_EMISSION = 0.3
 _LABELS = {
     "touched": "reported (touched) taxel",
     "activated": "other activated taxels",
@@ -303,7 +306,7 @@ class IcubView:
         for ring in rings:
             centre = self.body.taxel_world_positions(ring.part, self._q)[ring.taxel]
             normal = self.body.taxel_world_normals(ring.part, self._q)[ring.taxel]
-            add_ring_geoms(self._renderer.scene, centre, normal, ring)
+            add_ring_geoms(self._renderer.scene, centre, normal, ring, _RING_EMISSION)
         return self._renderer.render()
 
     def close(self) -> None:

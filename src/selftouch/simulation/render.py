@@ -67,7 +67,11 @@ class Ring:
 
 
 def add_ring_geoms(
-    scene: mujoco.MjvScene, centre: np.ndarray, normal: np.ndarray, ring: Ring
+    scene: mujoco.MjvScene,
+    centre: np.ndarray,
+    normal: np.ndarray,
+    ring: Ring,
+    emission: float = 0.8,
 ) -> None:
     """Add ``ring``'s 16 glowing dots to ``scene``, around ``centre`` (m, world) across ``normal``."""
     side = np.cross(normal, [0.0, 0.0, 1.0] if abs(normal[2]) < 0.9 else [1.0, 0.0, 0.0])
@@ -86,7 +90,7 @@ def add_ring_geoms(
             np.eye(3).ravel(),
             np.asarray(ring.rgba, dtype=np.float32),
         )
-        geom.emission = 0.8
+        geom.emission = emission
         scene.ngeom += 1
 
 
