@@ -29,8 +29,9 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
         "the database at the final checkpoint), executed anew on the body with seeded motor "
         "noise, rendered headless (MUJOCO_GL=egl). Test taxels are coloured by the saved final "
         "test: green exact, orange another taxel, red unreached (a legend under every frame). The replay is a new execution: "
-        "with motor noise it may touch other taxels than the saved test. Whole-body and toy-body "
-        "experiments are not replayed. An .mp4 needs pip install 'selftouch[video]'.",
+        "with motor noise it may touch other taxels than the saved test. Nao and iCub experiments "
+        "are replayed (the iCub needs pip install 'selftouch[icub]'), whole-body and toy-body "
+        "ones are not. An .mp4 needs pip install 'selftouch[video]'.",
     )
     replay.add_argument("results", type=Path, metavar="RESULTS", help="results directory")
     replay.add_argument(

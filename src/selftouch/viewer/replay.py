@@ -7,7 +7,10 @@ is refused): the task from ``experiment.json``, the test targets and their saved
 exploit rule: the stored command whose observation is nearest the target
 (``Database.nearest_x``, the first entry on ties). The commands are executed anew with a seeded
 noise generator (``--seed``): with execution noise the replay may touch other taxels than the saved
-evaluation did, and the video says so. Whole-body and toy-body experiments are refused.
+evaluation did, and the video says so. An iCub experiment's task is built from its config through
+``TaskSpec(body="icub")`` and ``make_task`` (the ``icub`` extra; without it the one-line
+``IcubModelsMissing`` message, exit 2) and drawn by ``simulation.icub_render.IcubView``.
+Whole-body and toy-body experiments are refused.
 
 This module reads results (``experiments``) and the saved database (``exploration.Database``, for
 the nearest-observation rule) and hands plain commands to ``viewer.video``; its options are
