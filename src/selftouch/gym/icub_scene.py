@@ -25,7 +25,7 @@ import numpy as np
 from selftouch import palette
 from selftouch.robot.icub import HAND_LINK
 from selftouch.simulation.body import ReachOutcome
-from selftouch.simulation.icub_render import ICUB_VIEWS, icub_visual_model
+from selftouch.simulation.icub_render import ICUB_VIEWS, aim_camera, icub_visual_model
 from selftouch.simulation.icub_task import IcubSimBody
 from selftouch.simulation.model import taxel_geom_name
 from selftouch.simulation.overlay import Overlay
@@ -104,17 +104,7 @@ class IcubScene:
     def _aim(self, taxel: int, q: np.ndarray) -> None:
         """Off the chest: look at ``taxel`` of the part, half along its normal, half as preset."""
         self._preset()
-        camera = self.camera
-        where = self.body.taxel_world_positions(self.part, q)[taxel]
-        normal = self.body.taxel_world_normals(self.part, q)[taxel]
-        az, el = np.radians(camera.azimuth), np.radians(camera.elevation)
-        preset = np.array([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)])
-        forward = 0.5 * preset - 0.5 * normal
-        forward /= np.linalg.norm(forward)
-        camera.lookat[:] = where
-        camera.distance = 0.4
-        camera.azimuth = float(np.degrees(np.arctan2(forward[1], forward[0])))
-        camera.elevation = float(np.degrees(np.arcsin(np.clip(forward[2], -1.0, 1.0))))
+        aim_camera(self.camera, self.body, self.part, taxel, q)
 
     def _mark(self, part: str, taxel: int, role: str) -> None:
         gid = self._taxels[part][taxel]

@@ -30,7 +30,14 @@ from selftouch.simulation.model import taxel_geom_name
 from selftouch.simulation.overlay import Overlay
 from selftouch.simulation.render import TAXEL_COLOURS, Ring, add_ring_geoms
 
-__all__ = ["ICUB_VIEWS", "ICUB_VIDEO_VIEWS", "IcubView", "icub_visual_model", "render_icub_outcome"]
+__all__ = [
+    "ICUB_VIEWS",
+    "ICUB_VIDEO_VIEWS",
+    "IcubView",
+    "aim_camera",
+    "icub_visual_model",
+    "render_icub_outcome",
+]
 
 #: Camera presets per skin part: ``lookat`` (m, world), ``distance`` (m), angles (deg).
 ICUB_VIEWS: dict[str, dict[str, object]] = {
@@ -138,21 +145,28 @@ def _preset_camera(
     return camera
 
 
+def aim_camera(
+    camera: mujoco.MjvCamera, body: IcubSimBody, part: str, taxel: int, q: np.ndarray
+) -> None:
+    """Turn ``camera`` onto ``taxel`` of ``part`` at posture ``q``, 0.4 m away, looking half
+    along the taxel's normal and half from the camera's current direction."""
+    where = body.taxel_world_positions(part, q)[taxel]
+    normal = body.taxel_world_normals(part, q)[taxel]
+    az, el = np.radians(camera.azimuth), np.radians(camera.elevation)
+    preset = np.array([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)])
+    forward = 0.5 * preset - 0.5 * normal
+    forward /= np.linalg.norm(forward)
+    camera.lookat[:] = where
+    camera.distance = 0.4
+    camera.azimuth = float(np.degrees(np.arctan2(forward[1], forward[0])))
+    camera.elevation = float(np.degrees(np.arcsin(np.clip(forward[2], -1.0, 1.0))))
+
+
 def _camera(body: IcubSimBody, outcome: ReachOutcome, part: str) -> mujoco.MjvCamera:
     """The part's preset camera; off the torso, turned onto the touched taxel."""
     camera = _preset_camera(part)
     if outcome.part is not None and outcome.taxel is not None and outcome.part != "torso":
-        # look at the touched taxel, half along its normal, half from the preset's direction
-        where = body.taxel_world_positions(outcome.part, outcome.final_q)[outcome.taxel]
-        normal = body.taxel_world_normals(outcome.part, outcome.final_q)[outcome.taxel]
-        az, el = np.radians(camera.azimuth), np.radians(camera.elevation)
-        preset = np.array([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)])
-        forward = 0.5 * preset - 0.5 * normal
-        forward /= np.linalg.norm(forward)
-        camera.lookat[:] = where
-        camera.distance = 0.4
-        camera.azimuth = float(np.degrees(np.arctan2(forward[1], forward[0])))
-        camera.elevation = float(np.degrees(np.arcsin(np.clip(forward[2], -1.0, 1.0))))
+        aim_camera(camera, body, outcome.part, outcome.taxel, outcome.final_q)
     return camera
 
 
