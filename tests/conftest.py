@@ -1,6 +1,7 @@
 """Test-wide setup: headless rendering must be chosen before MuJoCo is first imported; in CI
 (``SELFTOUCH_NO_SKIPS=1``, set by ``.ci/run``) a skipped test fails the run."""
 
+import importlib
 import os
 import sys
 
@@ -19,3 +20,18 @@ def pytest_sessionfinish(session: pytest.Session, exitstatus: int) -> None:
     if skipped and exitstatus == 0:
         print(f"\nSELFTOUCH_NO_SKIPS=1: {len(skipped)} test(s) skipped: {skipped[0].nodeid} ...")
         session.exitstatus = 1
+
+
+@pytest.fixture
+def no_icub_models(monkeypatch: pytest.MonkeyPatch) -> None:
+    """``icub-models`` looks uninstalled to the iCub loader (importing it raises ImportError)."""
+    from selftouch.robot import icub as icub_robot
+
+    real = importlib.import_module
+
+    def fake(name: str, *args: object) -> object:
+        if name == "icub_models":
+            raise ImportError("No module named 'icub_models'")
+        return real(name, *args)
+
+    monkeypatch.setattr(icub_robot.importlib, "import_module", fake)

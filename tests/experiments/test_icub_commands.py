@@ -4,7 +4,6 @@
 from __future__ import annotations
 
 import csv
-import importlib
 import io
 import json
 from pathlib import Path
@@ -174,18 +173,6 @@ def test_report_on_icub_results(icub_results, capsys):
     assert "iCub, right hand \u2192 left forearm" in report
 
 
-def _without_icub_models(monkeypatch: pytest.MonkeyPatch) -> None:
-    real = importlib.import_module
-
-    def fake(name: str, *args: object) -> object:
-        if name == "icub_models":
-            raise ImportError("No module named 'icub_models'")
-        return real(name, *args)
-
-    monkeypatch.setattr(icub_robot.importlib, "import_module", fake)
-    icub_robot.load_icub.cache_clear()
-
-
 @pytest.mark.parametrize(
     "argv",
     [
@@ -196,8 +183,10 @@ def _without_icub_models(monkeypatch: pytest.MonkeyPatch) -> None:
     ],
     ids=lambda argv: argv[0],
 )
-def test_without_the_extra_every_command_exits_2_in_one_line(argv, tmp_path, capsys, monkeypatch):
-    _without_icub_models(monkeypatch)
+def test_without_the_extra_every_command_exits_2_in_one_line(
+    argv, tmp_path, capsys, no_icub_models
+):
+    icub_robot.load_icub.cache_clear()
     out = ["--out", str(tmp_path / ("x.png" if argv[0] == "show" else "res"))]
     code = cli.main([*argv, *(out if argv[0] != "reach" else [])])
     err = capsys.readouterr().err

@@ -2,7 +2,6 @@
 rendering, pickling, the vector env, the registered id and the missing extra's message."""
 
 import copy
-import importlib
 import pickle
 import warnings
 
@@ -321,15 +320,9 @@ def test_the_icub_id_follows_its_task_revision(forearm):
         env_id("icub:iCubGazeboV2_5@icub-models-3.2.0/icub-old")
 
 
-def test_without_icub_models_the_env_raises_the_commands_one_line_message(monkeypatch):
-    real = importlib.import_module
-
-    def fake(name, *args):
-        if name == "icub_models":
-            raise ImportError("No module named 'icub_models'")
-        return real(name, *args)
-
-    monkeypatch.setattr(icub_robot.importlib, "import_module", fake)
+def test_without_icub_models_the_env_raises_the_commands_one_line_message(
+    monkeypatch, no_icub_models
+):
     uncached = icub_robot.load_icub.__wrapped__  # the cached iCub of the fixtures stays
     monkeypatch.setattr(icub_task, "load_icub", uncached)
     expected = f"icub-models is not installed: {icub_robot.EXTRA_HINT}."

@@ -1,6 +1,5 @@
 """Watching a study: ``selftouch replay`` (a video of a real trial's learned reaches) and ``view``."""
 
-import importlib
 import json
 import re
 import shutil
@@ -226,16 +225,8 @@ def test_replay_draws_an_icub_trial(icub_study, tmp_path, capsys):
 
 
 def test_replay_without_the_icub_extra_exits_2_in_one_line(
-    icub_study, tmp_path, capsys, monkeypatch
+    icub_study, tmp_path, capsys, no_icub_models
 ):
-    real = importlib.import_module
-
-    def fake(name, *args):
-        if name == "icub_models":
-            raise ImportError("No module named 'icub_models'")
-        return real(name, *args)
-
-    monkeypatch.setattr(icub_robot.importlib, "import_module", fake)
     icub_robot.load_icub.cache_clear()
     code, out, err = run(capsys, "replay", icub_study, "--out", tmp_path / "x.gif")
     icub_robot.load_icub.cache_clear()

@@ -1,7 +1,5 @@
 """The iCub body and its MuJoCo model against MuJoCo's own import of the same URDF."""
 
-import importlib
-
 import mujoco
 import numpy as np
 import pytest
@@ -22,15 +20,7 @@ from selftouch.robot.icub_skin import ICUB_PARTS, icub_skin_part
 from selftouch.validation import ParameterError
 
 
-def test_missing_extra_names_it_in_one_line(monkeypatch):
-    real = importlib.import_module
-
-    def fake(name, *args):
-        if name == "icub_models":
-            raise ImportError("No module named 'icub_models'")
-        return real(name, *args)
-
-    monkeypatch.setattr(icub_module.importlib, "import_module", fake)
+def test_missing_extra_names_it_in_one_line(no_icub_models):
     with pytest.raises(IcubModelsMissing) as error:
         icub_module.urdf_path("iCubGazeboV2_5")
     assert 'pip install "selftouch[icub]"' in str(error.value)
