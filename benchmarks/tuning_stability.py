@@ -20,27 +20,21 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from selftouch.experiments.layout import trial_dir
-from selftouch.experiments.reading import read_metrics
 from selftouch.experiments.sensitivity import (
     DO_STRATEGIES,
     TUNING_SUFFIX,
     choose_noise,
     tuning_study,
 )
-from selftouch.experiments.study import StudyConfig
 
 
-def _final_exact(directory: Path, trials: range) -> float:
-    """Mean exact reaches at the last checkpoint over ``trials`` of an experiment directory."""
-    values = []
-    for t in trials:
-        metrics = read_metrics(trial_dir(directory, t))
-        values.append(float(metrics["reached_exact"].iloc[-1]))
-    return float(np.mean(values))
+def _choices(choice: dict[str, dict[str, Any]] | None) -> dict[str, tuple[float, str]]:
+    """``choose_noise``'s choice as (sigma, unit) per ``<task>__<strategy>`` (empty: incomplete)."""
+    return {key: (c["sigma"], c["unit"]) for key, c in (choice or {}).items()}
 
 
 def _trial_seconds(results: Path) -> dict[str, list[float]]:
@@ -61,22 +55,6 @@ def _trial_seconds(results: Path) -> dict[str, list[float]]:
     return stages
 
 
-def _choices(full: StudyConfig, results: Path, trials: range) -> dict[str, tuple[float, str]]:
-    """Per ``<task>__<strategy>``, the noise with the highest mean exact reaches over ``trials``
-    (ties: the first in grid order, as ``sensitivity.choose_noise``)."""
-    means: dict[str, list[tuple[float, tuple[float, str]]]] = {}
-    for e in full.experiments:
-        assert e.inverse_sigma is not None and e.inverse_sigma_unit is not None
-        mean = _final_exact(results / e.name, trials)
-        means.setdefault(f"{e.task_name}__{e.strategy}", []).append(
-            (mean, (e.inverse_sigma, e.inverse_sigma_unit))
-        )
-    return {
-        key: rows[max(range(len(rows)), key=lambda i: (rows[i][0], -i))][1]
-        for key, rows in means.items()
-    }
-
-
 def main() -> None:
     """Print the choice's stability and cost per number of tuning trials."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -86,11 +64,9 @@ def main() -> None:
     record = json.loads((args.results / "study.json").read_text())["sensitivity"]
     full = tuning_study(n_trials=10, seed=record["fresh_seed"])
     n_full = full.experiments[0].n_trials
-    stored = choose_noise(full, args.results)
-    if stored is None:
+    reference = _choices(choose_noise(full, args.results))
+    if not reference:
         raise SystemExit(f"{args.results}: the tuning stage is not complete.")
-    reference = _choices(full, args.results, range(n_full))
-    assert reference == {k: (v["sigma"], v["unit"]) for k, v in stored.items()}, "rule differs"
     stages = _trial_seconds(args.results)
     tuning_s, other_s = sum(stages["tuning"]), sum(stages["fresh"]) + sum(stages["do"])
     out: dict[str, dict[str, float]] = {
@@ -111,7 +87,7 @@ def main() -> None:
     for k in sorted(set(args.tuning)):
         if not 1 <= k <= n_full:
             raise SystemExit(f"--tuning: each value must be in [1, {n_full}]; got {k}.")
-        choice = _choices(full, args.results, range(k))
+        choice = _choices(choose_noise(full, args.results, trials=range(k)))
         same = sum(choice[key] == ref for key, ref in reference.items())
         cost = other_s + tuning_s * k / n_full
         out[f"k={k}"] = {

@@ -184,10 +184,10 @@ def _key(config: ExperimentConfig) -> str:
     return f"{config.task_name}__{config.strategy}"
 
 
-def _final_exact(directory: Path, n_trials: int) -> float | None:
-    """Mean exact reaches at the last checkpoint over the trials; None if any is unfinished."""
+def _final_exact(directory: Path, trials: Sequence[int]) -> float | None:
+    """Mean exact reaches at the last checkpoint over ``trials``; None if any is unfinished."""
     values = []
-    for t in range(n_trials):
+    for t in trials:
         d = trial_dir(directory, t)
         if not verify_trial(d).complete:
             return None
@@ -200,10 +200,12 @@ def _final_exact(directory: Path, n_trials: int) -> float | None:
     return float(np.mean(values))
 
 
-def choose_noise(tuning: StudyConfig, out: str | Path) -> dict[str, dict[str, Any]] | None:
+def choose_noise(
+    tuning: StudyConfig, out: str | Path, trials: Sequence[int] | None = None
+) -> dict[str, dict[str, Any]] | None:
     """Per ``<task>__<strategy>``: the tuning means per noise and the chosen noise (the highest
     mean exact reaches at the final checkpoint; ties: the first in grid order); None while a
-    tuning trial is missing."""
+    tuning trial is missing. ``trials``: the tuning trials to use (default: all of them)."""
     out = Path(out)
     means: dict[str, list[tuple[float, str, float]]] = {}
     for e in tuning.experiments:
@@ -214,7 +216,7 @@ def choose_noise(tuning: StudyConfig, out: str | Path) -> dict[str, dict[str, An
             return None
         if not isinstance(record, dict) or record.get("hash") != e.hash:
             return None
-        mean = _final_exact(directory, e.n_trials)
+        mean = _final_exact(directory, range(e.n_trials) if trials is None else trials)
         if mean is None:
             return None
         assert e.inverse_sigma is not None and e.inverse_sigma_unit is not None
