@@ -1,4 +1,5 @@
-"""Names shown to readers: strategy and setting labels, the paper's order, and stand-in notes.
+"""Names shown to readers: strategy and setting labels, the paper's order, and stand-in notes;
+and whether a strategy's own noise is part of its name (:func:`noise_of_strategy`).
 
 Labels are made for people; no code decides anything by parsing them. What an experiment *is*
 (its task, strategy family, variant) is read from the config fields of ``experiment.json``
